@@ -1,0 +1,378 @@
+#include "builders/reduce/reduce.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstring>
+
+#include "builders/reduce/symmetry.h"
+#include "common/errors.h"
+
+namespace ssv {
+
+const char* matching_name(Matching m) {
+  switch (m) {
+    case Matching::kIdentity: return "identity";
+    case Matching::kExact: return "exact";
+    case Matching::kPaper: return "paper";
+  }
+  return "?";
+}
+
+uint64_t SvoCounts::total() const {
+  uint64_t n = 0;
+  for (uint64_t c : nodes_per_level) n += c;
+  return n;
+}
+
+uint64_t DagCommon::node_count() const {
+  uint64_t n = 0;
+  for (const auto& l : levels_) n += l.size();
+  return n;
+}
+
+std::vector<uint64_t> DagCommon::nodes_per_level() const {
+  std::vector<uint64_t> v;
+  for (const auto& l : levels_) v.push_back(l.size());
+  return v;
+}
+
+uint64_t DagCommon::brick_bits(uint32_t id) const {
+  const DagLevel& bl = levels_[levels_.size() - 2];
+  const DagLevel& leaves = levels_.back();
+  const uint8_t mask = bl.mask(id);
+  auto kids = bl.children(id);
+  uint64_t w = 0;
+  size_t k = 0;
+  for (unsigned s = 0; s < 8; ++s) {
+    if (!(mask >> s & 1u)) continue;
+    const uint8_t leaf = leaves.mask(kids[k++]);
+    w |= uint64_t(sym::reflect8(leaf, bl.tag(id, s))) << (8 * s);
+  }
+  return w;
+}
+
+namespace {
+
+uint64_t hash_words(const uint32_t* w, size_t n) {
+  uint64_t h = 0x243F6A8885A308D3ull ^ n;
+  for (size_t i = 0; i < n; ++i) {
+    h = (h ^ w[i]) * 0x9E3779B97F4A7C15ull;
+    h ^= h >> 29;
+  }
+  h *= 0xBF58476D1CE4E5B9ull;
+  return h ^ (h >> 31);
+}
+
+// Open-addressing hash-cons table over the records of one DagLevel. A slot holds 32
+// hash bits (which also pick the home slot) and id + 1, so most mismatches never touch
+// the records and growing needs no rehash of the records.
+class NodeTable {
+ public:
+  NodeTable() : slots_(1024, 0) {}
+
+  // The id of the record key[0..n) in `level`, appending it when new.
+  uint32_t intern(DagLevel& level, const uint32_t* key, size_t n, uint8_t stab, bool store_stab) {
+    const uint32_t h = uint32_t(hash_words(key, n) >> 32);
+    const size_t mask = slots_.size() - 1;
+    size_t i = h & mask;
+    for (;; i = (i + 1) & mask) {
+      const uint64_t e = slots_[i];
+      if (e == 0) break;
+      if (uint32_t(e >> 32) != h) continue;
+      const uint32_t id = uint32_t(e) - 1;
+      const uint32_t* rec = level.words.data() + level.first[id];
+      // Records of one level with equal headers have equal lengths.
+      if (rec[0] == key[0] && std::memcmp(rec, key, n * sizeof(uint32_t)) == 0) return id;
+    }
+    if (level.first.size() >= 0xFFFFFFFEu || level.words.size() + n > 0xFFFFFFFFu)
+      throw LimitError("a DAG level exceeds 2^32 nodes or words");
+    const uint32_t id = uint32_t(level.first.size());
+    level.first.push_back(uint32_t(level.words.size()));
+    level.words.insert(level.words.end(), key, key + n);
+    if (store_stab) level.stabilizer.push_back(stab);
+    slots_[i] = uint64_t(h) << 32 | (uint64_t(id) + 1);
+    if (++count_ * 2 > slots_.size()) grow();
+    return id;
+  }
+
+ private:
+  void grow() {
+    std::vector<uint64_t> old(slots_.size() * 2, 0);
+    old.swap(slots_);
+    const size_t mask = slots_.size() - 1;
+    for (uint64_t e : old) {
+      if (!e) continue;
+      size_t i = size_t(e >> 32) & mask;
+      while (slots_[i]) i = (i + 1) & mask;
+      slots_[i] = e;
+    }
+  }
+
+  std::vector<uint64_t> slots_;
+  size_t count_ = 0;
+};
+
+struct OpenNode {
+  uint64_t prefix = 0;
+  uint8_t mask = 0;
+  std::array<ChildRef, 8> kids{};
+};
+
+}  // namespace
+
+template <bool Sym>
+class Reducer::Builder {
+ public:
+  Builder(int levels, Matching m) : L_(levels), matching_(m), lv_(size_t(levels)), tables_(size_t(levels)),
+                                     open_(size_t(std::max(levels - 2, 0))), open_count_(open_.size(), 0) {
+    leaf_id_.fill(-1);
+  }
+
+  void consume(std::span<const Brick> bricks) {
+    for (const Brick& b : bricks) {
+      std::array<ChildRef, 8> kids{};
+      uint8_t mask = 0;
+      for (unsigned s = 0; s < 8; ++s) {
+        const uint8_t byte = uint8_t(b.bits >> (8 * s));
+        if (!byte) continue;
+        mask |= uint8_t(1u << s);
+        kids[s] = leaf(byte);
+      }
+      const ChildRef n = finalize(L_ - 2, mask, kids);
+      if (L_ == 2)
+        root_ = n;
+      else
+        insert(L_ - 3, b.code >> 3, unsigned(b.code & 7), n);
+    }
+  }
+
+  void finish() {
+    for (int l = L_ - 3; l >= 0; --l)
+      if (open_count_[size_t(l)]) flush(l);
+    for (int l = 0; l + 1 < L_; ++l) {
+      DagLevel& below = lv_[size_t(l + 1)];
+      below.refs.assign(below.size(), 0);
+      const DagLevel& cur = lv_[size_t(l)];
+      for (uint32_t id = 0; id < cur.size(); ++id)
+        for (uint32_t c : cur.children(id)) ++below.refs[c];
+    }
+    lv_[0].refs.assign(lv_[0].size(), 1);
+  }
+
+  std::vector<DagLevel>& levels() { return lv_; }
+  ChildRef root() const { return root_; }
+
+ private:
+  ChildRef leaf(uint8_t mask) {
+    uint8_t key = mask, tag = 0, stab = 1;
+    if constexpr (Sym) {
+      const auto& e = sym::kLeafTable.v[mask];
+      key = e.canonical;
+      tag = e.transform;
+      stab = matching_ == Matching::kPaper ? sym::axis_generated(e.stabilizer) : e.stabilizer;
+    }
+    int32_t& id = leaf_id_[key];
+    if (id < 0) {
+      DagLevel& l = lv_[size_t(L_ - 1)];
+      id = int32_t(l.size());
+      l.first.push_back(uint32_t(l.words.size()));
+      l.words.push_back(key);
+      if (Sym) l.stabilizer.push_back(stab);
+    }
+    return {uint32_t(id), tag};
+  }
+
+  ChildRef finalize(int l, uint8_t mask, const std::array<ChildRef, 8>& kids) {
+    std::array<uint32_t, 9> key{};
+    size_t n = 1;
+    if constexpr (!Sym) {
+      key[0] = mask;
+      for (unsigned s = 0; s < 8; ++s)
+        if (mask >> s & 1u) key[n++] = kids[s].id;
+      return {tables_[size_t(l)].intern(lv_[size_t(l)], key.data(), n, 1, false), 0};
+    } else {
+      const DagLevel& below = lv_[size_t(l + 1)];
+      std::array<uint8_t, 8> stab{};
+      for (unsigned s = 0; s < 8; ++s)
+        if (mask >> s & 1u) stab[s] = below.stabilizer[kids[s].id];
+      std::array<uint32_t, 9> cand{};
+      unsigned best_t = 0;
+      uint8_t ties = 0;
+      for (unsigned t = 0; t < 8; ++t) {
+        const uint8_t m = sym::reflect8(mask, t);
+        uint32_t header = m;
+        size_t k = 1;
+        for (unsigned j = 0; j < 8; ++j) {
+          if (!(m >> j & 1u)) continue;
+          const ChildRef& c = kids[j ^ t];
+          header |= uint32_t(sym::kReduceTag.v[stab[j ^ t]][c.tag ^ t]) << (8 + 3 * j);
+          cand[k++] = c.id;
+        }
+        cand[0] = header;
+        n = k;
+        if (t == 0) {
+          key = cand;
+          ties = 1;
+          continue;
+        }
+        // Any fixed total order works; compare ids first, then the header.
+        int cmp = std::memcmp(cand.data() + 1, key.data() + 1, (n - 1) * sizeof(uint32_t));
+        if (cmp == 0) cmp = cand[0] < key[0] ? -1 : cand[0] > key[0] ? 1 : 0;
+        if (cmp < 0) {
+          key = cand;
+          best_t = t;
+          ties = uint8_t(1u << t);
+        } else if (cmp == 0) {
+          ties |= uint8_t(1u << t);
+        }
+      }
+      // The canonical record R = best_t(node); T maps the node onto R iff T ^ best_t
+      // stabilises R, so the tie set shifted by best_t is R's stabiliser.
+      uint8_t st = 0;
+      for (unsigned t = 0; t < 8; ++t)
+        if (ties >> t & 1u) st |= uint8_t(1u << (t ^ best_t));
+      if (matching_ == Matching::kPaper) st = sym::axis_generated(st);
+      return {tables_[size_t(l)].intern(lv_[size_t(l)], key.data(), n, st, true), uint8_t(best_t)};
+    }
+  }
+
+  void insert(int l, uint64_t prefix, unsigned slot, ChildRef c) {
+    OpenNode& o = open_[size_t(l)];
+    if (open_count_[size_t(l)] && o.prefix != prefix) flush(l);
+    if (!open_count_[size_t(l)]) {
+      o.prefix = prefix;
+      o.mask = 0;
+    }
+    o.mask |= uint8_t(1u << slot);
+    o.kids[slot] = c;
+    ++open_count_[size_t(l)];
+  }
+
+  void flush(int l) {
+    OpenNode& o = open_[size_t(l)];
+    const ChildRef n = finalize(l, o.mask, o.kids);
+    const uint64_t p = o.prefix;
+    open_count_[size_t(l)] = 0;
+    if (l == 0)
+      root_ = n;
+    else
+      insert(l - 1, p >> 3, unsigned(p & 7), n);
+  }
+
+  int L_;
+  Matching matching_;
+  std::vector<DagLevel> lv_;
+  std::vector<NodeTable> tables_;
+  std::vector<OpenNode> open_;
+  std::vector<uint32_t> open_count_;
+  std::array<int32_t, 256> leaf_id_{};
+  ChildRef root_;
+};
+
+class Reducer::SvoCounter {
+ public:
+  SvoCounter(int levels, bool keep_bytes)
+      : L_(levels), keep_(keep_bytes), counts_(size_t(levels), 0), bytes_(keep_bytes ? size_t(levels) : 0),
+        prefix_(size_t(levels), 0), mask_(size_t(levels), 0) {}
+
+  void consume(std::span<const Brick> bricks) {
+    for (const Brick& b : bricks) {
+      voxels_ += uint64_t(std::popcount(b.bits));
+      uint8_t bmask = 0;
+      for (unsigned s = 0; s < 8; ++s) {
+        const uint8_t byte = uint8_t(b.bits >> (8 * s));
+        if (!byte) continue;
+        bmask |= uint8_t(1u << s);
+        ++counts_[size_t(L_ - 1)];
+        if (keep_) bytes_[size_t(L_ - 1)].push_back(byte);
+      }
+      ++counts_[size_t(L_ - 2)];
+      if (keep_) bytes_[size_t(L_ - 2)].push_back(bmask);
+      for (int l = L_ - 3; l >= 0; --l) {
+        const int shift = 3 * (L_ - 2 - l);
+        const uint64_t p = b.code >> shift;
+        const unsigned slot = unsigned(b.code >> (shift - 3) & 7);
+        if (!started_ || p != prefix_[size_t(l)]) {
+          if (started_ && keep_) bytes_[size_t(l)].push_back(mask_[size_t(l)]);
+          prefix_[size_t(l)] = p;
+          mask_[size_t(l)] = 0;
+          ++counts_[size_t(l)];
+        }
+        mask_[size_t(l)] |= uint8_t(1u << slot);
+      }
+      started_ = true;
+    }
+  }
+
+  void finish() {
+    if (started_ && keep_)
+      for (int l = L_ - 3; l >= 0; --l) bytes_[size_t(l)].push_back(mask_[size_t(l)]);
+  }
+
+  int L_;
+  bool keep_;
+  bool started_ = false;
+  uint64_t voxels_ = 0;
+  std::vector<uint64_t> counts_;
+  std::vector<std::vector<uint8_t>> bytes_;
+  std::vector<uint64_t> prefix_;
+  std::vector<uint8_t> mask_;
+};
+
+Reducer::Reducer(const ReduceOptions& opt) : opt_(opt) {
+  if (opt.levels < kMinLevels || opt.levels > kMaxLevels) throw UsageError("reducer: levels out of range");
+  if (opt.sym_matching == Matching::kIdentity && opt.symmetric)
+    throw UsageError("reducer: symmetric graph needs exact or paper matching");
+  if (opt.plain) plain_ = std::make_unique<Builder<false>>(opt.levels, Matching::kIdentity);
+  if (opt.symmetric) sym_ = std::make_unique<Builder<true>>(opt.levels, opt.sym_matching);
+  svo_ = std::make_unique<SvoCounter>(opt.levels, opt.svo_stream);
+}
+
+Reducer::~Reducer() = default;
+
+void Reducer::consume(std::span<const Brick> bricks) {
+  if (bricks.empty()) return;
+  const int shift = 3 * (opt_.levels - 2);
+  for (const Brick& b : bricks) {
+    if ((any_ && b.code <= last_code_) || b.bits == 0 || (shift < 63 && (b.code >> shift) != 0))
+      throw UsageError("reducer: bricks must be non-empty, inside the grid and strictly increasing");
+    last_code_ = b.code;
+    any_ = true;
+  }
+  svo_->consume(bricks);
+  if (plain_) plain_->consume(bricks);
+  if (sym_) sym_->consume(bricks);
+}
+
+Reducer::Result Reducer::finish() {
+  if (!any_) throw InputError("the scene produced no voxels");
+  Result r;
+  svo_->finish();
+  r.svo.nodes_per_level = svo_->counts_;
+  r.svo.voxels = svo_->voxels_;
+  if (opt_.svo_stream) {
+    SvoStream s;
+    s.levels_ = std::move(svo_->bytes_);
+    r.svo_stream = std::move(s);
+  }
+  if (plain_) {
+    plain_->finish();
+    PlainDag d;
+    d.levels_ = std::move(plain_->levels());
+    d.root_ = plain_->root();
+    d.matching_ = Matching::kIdentity;
+    r.plain = std::move(d);
+  }
+  if (sym_) {
+    sym_->finish();
+    SymDag d;
+    d.levels_ = std::move(sym_->levels());
+    d.root_ = sym_->root();
+    d.matching_ = opt_.sym_matching;
+    r.sym = std::move(d);
+  }
+  return r;
+}
+
+}  // namespace ssv

@@ -1,0 +1,78 @@
+#pragma once
+// One bottom-up reduction for every structure. It consumes the voxelizer's brick stream
+// (Morton order) and hash-conses each node the moment its subtree is complete, one
+// table per level, so memory follows the output graphs plus one open node per level,
+// never the full octree. The matching policy decides which subtrees merge: identity
+// (PlainDag) or reflections (SymDag, exact or paper). The SVO is only counted, unless
+// its pointerless byte stream is asked for.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "builders/reduce/dag.h"
+#include "common/grid.h"
+
+namespace ssv {
+
+// Non-empty nodes per level of the full octree (the 2^3 grids at level L-1).
+struct SvoCounts {
+  std::vector<uint64_t> nodes_per_level;
+  uint64_t voxels = 0;
+  uint64_t total() const;
+};
+
+// The pointerless SVO (Schnabel & Klein): per level, one child-mask byte per node in
+// breadth-first order, which for an octree is Morton order within each level.
+class SvoStream {
+ public:
+  const std::vector<std::vector<uint8_t>>& levels() const { return levels_; }
+
+ private:
+  SvoStream() = default;
+  std::vector<std::vector<uint8_t>> levels_;
+  friend class Reducer;
+};
+
+struct ReduceOptions {
+  int levels = 0;
+  bool plain = true;                      // build the PlainDag
+  bool symmetric = true;                  // build the SymDag
+  Matching sym_matching = Matching::kExact;
+  bool svo_stream = false;                // keep the pointerless SVO bytes
+};
+
+class Reducer {
+ public:
+  explicit Reducer(const ReduceOptions& opt);
+  ~Reducer();
+  Reducer(const Reducer&) = delete;
+  Reducer& operator=(const Reducer&) = delete;
+
+  // Bricks must arrive in strictly increasing code order with non-zero bits.
+  void consume(std::span<const Brick> bricks);
+
+  struct Result {
+    std::optional<PlainDag> plain;
+    std::optional<SymDag> sym;
+    SvoCounts svo;
+    std::optional<SvoStream> svo_stream;
+  };
+  // Closes the open nodes and computes reference counts. Throws InputError when no voxel
+  // was consumed.
+  Result finish();
+
+ private:
+  template <bool Sym>
+  class Builder;
+  class SvoCounter;
+  ReduceOptions opt_;
+  std::unique_ptr<Builder<false>> plain_;
+  std::unique_ptr<Builder<true>> sym_;
+  std::unique_ptr<SvoCounter> svo_;
+  uint64_t last_code_ = 0;
+  bool any_ = false;
+};
+
+}  // namespace ssv

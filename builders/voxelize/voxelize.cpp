@@ -1,0 +1,319 @@
+// Chunked, pipelined voxelization driver. Triangles are binned to cubic chunks of C^3
+// voxels (C = min(64, N)) by the same scan at chunk granularity (candidates only: a
+// superset of the chunks holding any of the triangle's voxels); the sorted bins are then
+// processed chunk by chunk in Morton order, each chunk into a dense bitmap indexed by
+// local voxel Morton code, whose non-zero 64-bit words are the chunk's bricks.
+#include "builders/voxelize/voxelize.h"
+
+#include <algorithm>
+#include <atomic>
+#include <bit>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "builders/voxelize/voxelize_triangle.h"
+#include "common/errors.h"
+#include "common/morton.h"
+
+namespace ssv {
+namespace {
+
+struct BinEntry {
+  uint64_t chunk;  // chunk Morton code
+  uint32_t tri;
+  friend bool operator<(const BinEntry& a, const BinEntry& b) {
+    return a.chunk != b.chunk ? a.chunk < b.chunk : a.tri < b.tri;
+  }
+};
+
+struct ChunkRange {
+  uint64_t code;
+  size_t begin, end;  // into the sorted bins
+};
+
+// Runs fn(worker) on `threads` workers (the caller is worker 0); rethrows the first error.
+template <class Fn>
+void run_workers(int threads, Fn&& fn) {
+  std::exception_ptr err;
+  std::mutex mu;
+  auto guarded = [&](int wi) {
+    try {
+      fn(wi);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!err) err = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < threads; ++i) pool.emplace_back(guarded, i);
+  guarded(0);
+  for (auto& t : pool) t.join();
+  if (err) std::rethrow_exception(err);
+}
+
+bool finite_triangle(const GridTriangle& t) {
+  for (const auto& p : t.v)
+    for (double c : p)
+      if (!std::isfinite(c)) return false;
+  return true;
+}
+
+// Per-worker chunk state: the dense bitmap, a summary of its non-zero words, and the
+// per-axis local Morton tables.
+struct ChunkWorker {
+  int cbits = 0;  // log2(C)
+  std::vector<uint64_t> words, summary;
+  uint32_t tab[3][64];
+  explicit ChunkWorker(int cb) : cbits(cb) {
+    const size_t nwords = size_t{1} << std::max(0, 3 * cb - 6);
+    words.assign(nwords, 0);
+    summary.assign(std::max<size_t>(1, nwords / 64), 0);
+    for (int a = 0; a < 3; ++a)
+      for (uint32_t i = 0; i < 64; ++i) tab[a][i] = static_cast<uint32_t>(morton_spread(i) << a);
+  }
+};
+
+class Voxelizer {
+ public:
+  Voxelizer(const TriangleSoup& soup, const GridSpec& grid, int threads)
+      : soup_(soup), grid_(grid), threads_(std::max(1, threads)) {
+    if (grid.levels < kMinLevels || grid.levels > kMaxLevels)
+      throw UsageError("voxelize: levels out of range");
+    if (!(grid.size > 0) || !std::isfinite(grid.size)) throw UsageError("voxelize: bad grid size");
+    N_ = grid.resolution();
+    cbits_ = std::min(6, grid.levels);
+    C_ = int64_t{1} << cbits_;
+    NC_ = static_cast<int64_t>(N_ >> cbits_);
+  }
+
+  VoxelizeStats run(const BrickSink& sink) {
+    bin();
+    stats_.bin_entries = bins_.size();
+    stats_.chunks = chunks_.size();
+    process(sink);
+    return stats_;
+  }
+
+ private:
+  void bin() {
+    const size_t T = soup_.triangle_count();
+    if (T > UINT32_MAX) throw LimitError("voxelize: more than 2^32-1 triangles");
+    const size_t kBlock = 4096;
+    const size_t nblocks = (T + kBlock - 1) / kBlock;
+    std::vector<std::vector<BinEntry>> local(threads_);
+    std::atomic<size_t> next{0};
+    const double inv_c = 1.0 / static_cast<double>(C_);
+    const vox::ClipBox clip{{0, 0, 0}, {NC_ - 1, NC_ - 1, NC_ - 1}};
+    run_workers(threads_, [&](int wi) {
+      auto& out = local[wi];
+      vox::ScanSetup s;
+      for (;;) {
+        const size_t b = next.fetch_add(1);
+        if (b >= nblocks) break;
+        const size_t t1 = std::min(T, (b + 1) * kBlock);
+        for (size_t t = b * kBlock; t < t1; ++t) {
+          GridTriangle g = to_grid_space(soup_, t, grid_);
+          if (!finite_triangle(g)) continue;
+          for (auto& p : g.v)
+            for (double& c : p) c *= inv_c;  // exact: C is a power of two
+          vox::prepare_scan(vox::make_core(g), static_cast<double>(NC_), s);
+          const int U = s.u, V = s.v, W = s.w;
+          uint32_t xyz[3];
+          const uint32_t ti = static_cast<uint32_t>(t);
+          vox::scan_triangle<false>(s, clip, [&](int64_t iu, int64_t iv, int64_t k0, int64_t k1) {
+            xyz[U] = static_cast<uint32_t>(iu);
+            xyz[V] = static_cast<uint32_t>(iv);
+            for (int64_t k = k0; k <= k1; ++k) {
+              xyz[W] = static_cast<uint32_t>(k);
+              out.push_back({morton_encode(xyz[0], xyz[1], xyz[2]), ti});
+            }
+          });
+        }
+      }
+    });
+    size_t total = 0;
+    for (auto& l : local) total += l.size();
+    bins_.clear();
+    bins_.reserve(total);
+    for (auto& l : local) {
+      bins_.insert(bins_.end(), l.begin(), l.end());
+      std::vector<BinEntry>().swap(l);
+    }
+    std::sort(bins_.begin(), bins_.end());
+    chunks_.clear();
+    for (size_t i = 0; i < bins_.size();) {
+      size_t j = i;
+      while (j < bins_.size() && bins_[j].chunk == bins_[i].chunk) ++j;
+      chunks_.push_back({bins_[i].chunk, i, j});
+      i = j;
+    }
+  }
+
+  // Voxelizes chunk g into `out` (cleared first).
+  void do_chunk(size_t g, ChunkWorker& cw, vox::ScanSetup& s, std::vector<Brick>& out) const {
+    out.clear();
+    const ChunkRange& ch = chunks_[g];
+    const Coord3 cc = morton_decode(ch.code);
+    const int64_t base[3] = {int64_t{cc.x} << cbits_, int64_t{cc.y} << cbits_, int64_t{cc.z} << cbits_};
+    const vox::ClipBox clip{{base[0], base[1], base[2]}, {base[0] + C_ - 1, base[1] + C_ - 1, base[2] + C_ - 1}};
+    const uint32_t mask = static_cast<uint32_t>(C_ - 1);
+    uint64_t* words = cw.words.data();
+    uint64_t* summary = cw.summary.data();
+    const double extent = static_cast<double>(N_);
+    for (size_t i = ch.begin; i < ch.end; ++i) {
+      const GridTriangle g3 = to_grid_space(soup_, bins_[i].tri, grid_);
+      vox::prepare_scan(vox::make_core(g3), extent, s);
+      const uint32_t* tu = cw.tab[s.u];
+      const uint32_t* tv = cw.tab[s.v];
+      const uint32_t* tw = cw.tab[s.w];
+      vox::scan_triangle<true>(s, clip, [&](int64_t iu, int64_t iv, int64_t k0, int64_t k1) {
+        const uint32_t b = tu[static_cast<uint32_t>(iu) & mask] | tv[static_cast<uint32_t>(iv) & mask];
+        for (int64_t k = k0; k <= k1; ++k) {
+          const uint32_t idx = b | tw[static_cast<uint32_t>(k) & mask];
+          const uint32_t wd = idx >> 6;
+          words[wd] |= uint64_t{1} << (idx & 63);
+          summary[wd >> 6] |= uint64_t{1} << (wd & 63);
+        }
+      });
+    }
+    const int shift = std::max(0, 3 * cbits_ - 6);
+    const uint64_t code_base = ch.code << shift;
+    for (size_t si = 0; si < cw.summary.size(); ++si) {
+      uint64_t m = summary[si];
+      summary[si] = 0;
+      while (m) {
+        const size_t wd = si * 64 + static_cast<size_t>(std::countr_zero(m));
+        m &= m - 1;
+        out.push_back({code_base | wd, words[wd]});
+        words[wd] = 0;
+      }
+    }
+  }
+
+  void consume(const std::vector<Brick>& bricks, const BrickSink& sink) {
+    if (bricks.empty()) return;
+    stats_.bricks += bricks.size();
+    for (const Brick& b : bricks) stats_.voxels += static_cast<uint64_t>(std::popcount(b.bits));
+    sink(std::span<const Brick>(bricks.data(), bricks.size()));
+  }
+
+  void process(const BrickSink& sink) {
+    const size_t M = chunks_.size();
+    if (M == 0) return;
+    if (threads_ == 1) {
+      ChunkWorker cw(cbits_);
+      vox::ScanSetup s;
+      std::vector<Brick> out;
+      for (size_t g = 0; g < M; ++g) {
+        do_chunk(g, cw, s, out);
+        consume(out, sink);
+      }
+      return;
+    }
+    // Sliding window of W chunk outputs: workers voxelize chunk g once g < consumed + W;
+    // the caller sinks chunks in order and helps voxelize while the next one is not ready.
+    const size_t W = static_cast<size_t>(std::max(64, 16 * threads_));
+    struct Slot {
+      std::vector<Brick> bricks;
+      std::atomic<uint64_t> ready{~uint64_t{0}};  // index of the chunk held, or ~0
+    };
+    std::vector<Slot> slots(W);
+    std::atomic<size_t> next{0};
+    std::atomic<size_t> consumed{0};
+    std::atomic<bool> abort{false};
+    std::exception_ptr err;
+    std::mutex err_mu;
+    auto fail = [&](std::exception_ptr e) {
+      {
+        std::lock_guard<std::mutex> lock(err_mu);
+        if (!err) err = e;
+      }
+      abort.store(true);
+      consumed.store(M + W);  // releases window waits
+      consumed.notify_all();
+      for (auto& sl : slots) {
+        sl.ready.store(~uint64_t{1});
+        sl.ready.notify_all();
+      }
+    };
+    auto work_one = [&](size_t g, ChunkWorker& cw, vox::ScanSetup& s) {
+      Slot& sl = slots[g % W];
+      do_chunk(g, cw, s, sl.bricks);
+      sl.ready.store(g, std::memory_order_release);
+      sl.ready.notify_all();
+    };
+    auto worker = [&]() {
+      try {
+        ChunkWorker cw(cbits_);
+        vox::ScanSetup s;
+        for (;;) {
+          if (abort.load()) return;
+          const size_t g = next.fetch_add(1);
+          if (g >= M) return;
+          size_t c = consumed.load(std::memory_order_acquire);
+          while (g >= c + W && !abort.load()) {
+            consumed.wait(c);
+            c = consumed.load(std::memory_order_acquire);
+          }
+          if (abort.load()) return;
+          work_one(g, cw, s);
+        }
+      } catch (...) {
+        fail(std::current_exception());
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int i = 1; i < threads_; ++i) pool.emplace_back(worker);
+    try {
+      ChunkWorker cw(cbits_);
+      vox::ScanSetup s;
+      for (size_t g = 0; g < M && !abort.load(); ++g) {
+        Slot& sl = slots[g % W];
+        for (;;) {
+          const uint64_t r = sl.ready.load(std::memory_order_acquire);
+          if (r == g || abort.load()) break;
+          size_t h = next.load();
+          if (h < M && h < g + W) {
+            if (next.compare_exchange_weak(h, h + 1)) work_one(h, cw, s);
+            continue;
+          }
+          sl.ready.wait(r, std::memory_order_acquire);
+        }
+        if (abort.load()) break;
+        consume(sl.bricks, sink);
+        consumed.store(g + 1, std::memory_order_release);
+        consumed.notify_all();
+      }
+    } catch (...) {
+      fail(std::current_exception());
+    }
+    if (abort.load()) {  // wake any worker still waiting on the window
+      consumed.store(M + W);
+      consumed.notify_all();
+    }
+    for (auto& t : pool) t.join();
+    if (err) std::rethrow_exception(err);
+  }
+
+  const TriangleSoup& soup_;
+  const GridSpec& grid_;
+  int threads_;
+  uint64_t N_ = 0;
+  int cbits_ = 0;
+  int64_t C_ = 0, NC_ = 0;
+  std::vector<BinEntry> bins_;
+  std::vector<ChunkRange> chunks_;
+  VoxelizeStats stats_;
+};
+
+}  // namespace
+
+VoxelizeStats voxelize(const TriangleSoup& soup, const GridSpec& grid, int threads, const BrickSink& sink) {
+  Voxelizer v(soup, grid, threads);
+  return v.run(sink);
+}
+
+}  // namespace ssv

@@ -1,0 +1,86 @@
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "builders/mesh/scene_load.h"
+#include "cmd/commands.h"
+#include "common/errors.h"
+#include "common/machine.h"
+#include "experiments/build_run.h"
+
+namespace ssv::cmd {
+namespace {
+
+std::vector<Format> parse_formats(const std::string& list) {
+  std::vector<Format> out;
+  std::stringstream ss(list);
+  for (std::string name; std::getline(ss, name, ',');) {
+    if (name.empty()) continue;
+    const auto f = parse_format(name);
+    if (!f) throw UsageError("unknown structure '" + name + "' (known: svo, svdag, esvdag, ussvdag, ssvdag)");
+    if (std::find(out.begin(), out.end(), *f) == out.end()) out.push_back(*f);
+  }
+  if (out.empty()) throw UsageError("--structures lists no structure");
+  return out;
+}
+
+void print_table(const nlohmann::json& rec) {
+  std::printf("%s at %llu^3: %llu voxels, %llu triangles (%llu degenerate), %.2f s\n",
+              rec["input"]["spec"].get<std::string>().c_str(), (unsigned long long)rec["resolution"].get<uint64_t>(),
+              (unsigned long long)rec["voxels"].get<uint64_t>(),
+              (unsigned long long)rec["input"]["triangles"].get<uint64_t>(),
+              (unsigned long long)rec["input"]["degenerate_triangles"].get<uint64_t>(),
+              rec["timings_s"]["total"].get<double>());
+  std::printf("  %-8s %14s %12s %10s\n", "format", "nodes", "MiB", "bits/vox");
+  for (Format f : kAllFormats) {
+    const std::string name = format_name(f);
+    if (!rec["structures"].contains(name)) continue;
+    const auto& s = rec["structures"][name];
+    std::printf("  %-8s %14llu %12.3f %10.4f\n", name.c_str(), (unsigned long long)s["nodes"].get<uint64_t>(),
+                s["mib"].get<double>(), s["bits_per_voxel"].get<double>());
+  }
+}
+
+}  // namespace
+
+Action add_build(CLI::App& app) {
+  auto* sub = app.add_subcommand("build", "Voxelize a mesh or procedural scene and encode the structures");
+  struct Opts {
+    std::string input, structures = "svo,svdag,esvdag,ussvdag,ssvdag", matching = "exact", ordering = "refs", out,
+                       data_root;
+    int levels = 0, threads = 0;
+    bool no_compaction = false, quiet = false;
+  };
+  auto o = std::make_shared<Opts>();
+  sub->add_option("input", o->input, "Mesh file (obj, ply, off, stl; .gz/.zip) or proc:plant|statue|atrium")->required();
+  sub->add_option("--levels,-L", o->levels, "Octree levels: resolution 2^L per axis")->required()->check(CLI::Range(2, 20));
+  sub->add_option("--structures", o->structures, "Comma-separated: svo,svdag,esvdag,ussvdag,ssvdag");
+  sub->add_option("--matching", o->matching, "Reflection matching for ussvdag/ssvdag")
+      ->check(CLI::IsMember({"exact", "paper"}));
+  sub->add_option("--ordering", o->ordering, "Node order in esvdag/ssvdag levels")
+      ->check(CLI::IsMember({"refs", "refs-per-word"}));
+  sub->add_flag("--no-pointer-compaction", o->no_compaction, "All esvdag/ssvdag pointers 32-bit (ablation)");
+  sub->add_option("--threads,-j", o->threads, "Worker threads (default: all hardware threads)");
+  sub->add_option("--data-root", o->data_root, "Where relative mesh paths are looked up (default $SSVDAG_DATA or ../shared/data/meshes)");
+  sub->add_option("--out,-o", o->out, "Output directory")->required();
+  sub->add_flag("--quiet,-q", o->quiet, "No progress line and no table");
+  return [o]() {
+    BuildConfig cfg;
+    cfg.input = o->input;
+    cfg.data_root = default_data_root(o->data_root);
+    cfg.levels = o->levels;
+    cfg.request.formats = parse_formats(o->structures);
+    cfg.request.matching = o->matching == "paper" ? Matching::kPaper : Matching::kExact;
+    cfg.request.encode.ordering = *parse_ordering(o->ordering);
+    cfg.request.encode.compact_pointers = !o->no_compaction;
+    cfg.threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    cfg.progress = !o->quiet && stderr_is_terminal();
+    BuildOutcome out = run_build(cfg);
+    write_build(o->out, out);
+    if (!o->quiet) print_table(out.record);
+    return int(kOk);
+  };
+}
+
+}  // namespace ssv::cmd

@@ -1,0 +1,18 @@
+#pragma once
+// The subcommands of the ssvdag executable. Each registers its options on the app and
+// returns the action to run when it was selected; actions return the exit code.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace ssv::cmd {
+
+using Action = std::function<int()>;
+
+// Exit codes shared by all subcommands.
+enum Exit : int { kOk = 0, kVerifyFailed = 1, kUsage = 2, kInput = 3, kFormat = 4, kLimit = 5, kOther = 6 };
+
+Action add_build(CLI::App& app);
+Action add_verify(CLI::App& app);
+Action add_stats(CLI::App& app);
+
+}  // namespace ssv::cmd

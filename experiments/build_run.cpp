@@ -1,0 +1,262 @@
+#include "experiments/build_run.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+#include "builders/mesh/scene_load.h"
+#include "builders/voxelize/voxelize.h"
+#include "common/atomic_file.h"
+#include "common/errors.h"
+#include "common/machine.h"
+#include "common/morton.h"
+#include "common/version.h"
+#include "structures/decode.h"
+#include "structures/structure_file.h"
+
+namespace ssv {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+nlohmann::json structure_json(const Structure& s) {
+  const StructureInfo& i = s.info();
+  nlohmann::json j = {{"file", structure_file_name(i.format)},
+                      {"nodes", i.nodes()},
+                      {"nodes_per_level", i.nodes_per_level},
+                      {"bytes", i.data_bytes},
+                      {"mib", i.mib()},
+                      {"bits_per_voxel", i.bits_per_voxel()},
+                      {"buffer_bytes", s.words().size() * 4},
+                      {"content_hash", nlohmann::json(
+                          [&] {
+                            char buf[17];
+                            std::snprintf(buf, sizeof buf, "%016llx",
+                                          (unsigned long long)fnv1a64(s.words().data(), s.words().size() * 4));
+                            return std::string(buf);
+                          }())}};
+  j["matching"] = format_is_symmetric(i.format) ? matching_name(i.matching) : "identity";
+  if (format_is_compact(i.format)) {
+    j["ordering"] = ordering_name(i.ordering);
+    j["pointer_compaction"] = i.compact_pointers;
+  }
+  if (i.format == Format::kSvo) j["traversable"] = false;
+  return j;
+}
+
+class Progress {
+ public:
+  explicit Progress(bool on) : on_(on), start_(Clock::now()) {}
+  void update(const char* phase, uint64_t voxels) {
+    if (!on_) return;
+    const auto now = Clock::now();
+    if (now - last_ < std::chrono::milliseconds(200)) return;
+    last_ = now;
+    std::fprintf(stderr, "\r%s: %.1f M voxels, %.1f s   ", phase, double(voxels) / 1e6, seconds_since(start_));
+    std::fflush(stderr);
+  }
+  void done() {
+    if (on_) std::fprintf(stderr, "\r%60s\r", "");
+  }
+
+ private:
+  bool on_;
+  Clock::time_point start_, last_{};
+};
+
+}  // namespace
+
+// Describes the first difference between two bricks at the same stream position; a
+// null side means that stream has ended.
+std::string describe_mismatch(const Brick* expected, const Brick* got) {
+  auto describe = [](uint64_t code, uint64_t bits, const char* what) {
+    const Coord3 c = morton_decode(code << 6 | unsigned(__builtin_ctzll(bits)));
+    return "voxel (" + std::to_string(c.x) + ", " + std::to_string(c.y) + ", " + std::to_string(c.z) + ") " + what;
+  };
+  const char* missing = "is in the voxelization but not in the structure";
+  const char* extra = "is in the structure but not in the voxelization";
+  if (!expected) return describe(got->code, got->bits, extra);
+  if (!got || expected->code < got->code) return describe(expected->code, expected->bits, missing);
+  if (got->code < expected->code) return describe(got->code, got->bits, extra);
+  const uint64_t diff = expected->bits ^ got->bits;
+  const uint64_t low = diff & (~diff + 1);
+  return (expected->bits & low) ? describe(expected->code, low, missing) : describe(got->code, low, extra);
+}
+
+std::string first_difference(const std::vector<Brick>& a, const std::vector<Brick>& b) {
+  size_t i = 0;
+  while (i < a.size() && i < b.size() && a[i] == b[i]) ++i;
+  if (i == a.size() && i == b.size()) return {};
+  return describe_mismatch(i < a.size() ? &a[i] : nullptr, i < b.size() ? &b[i] : nullptr);
+}
+
+BuildOutcome run_build(const BuildConfig& cfg) {
+  const auto t_all = Clock::now();
+  if (cfg.threads < 1) throw UsageError("--threads must be at least 1");
+  if (cfg.request.formats.empty()) throw UsageError("no structures requested");
+  auto t = Clock::now();
+  SceneInfo scene;
+  const TriangleSoup soup = load_scene(cfg.input, cfg.data_root, &scene);
+  const double t_read = seconds_since(t);
+
+  std::array<double, 3> lo, hi;
+  soup.bounds(lo, hi);
+  GridSpec grid;
+  try {
+    grid = grid_for_bounds(lo, hi, cfg.levels);
+  } catch (const InputError& e) {
+    throw InputError(scene.name + ": " + e.what());
+  }
+
+  t = Clock::now();
+  Reducer reducer(reduce_options_for(cfg.request, cfg.levels));
+  double t_sink = 0;
+  uint64_t voxels_so_far = 0;
+  Progress progress(cfg.progress);
+  const VoxelizeStats vs = voxelize(soup, grid, cfg.threads, [&](std::span<const Brick> bricks) {
+    const auto ts = Clock::now();
+    reducer.consume(bricks);
+    for (const Brick& b : bricks) voxels_so_far += uint64_t(__builtin_popcountll(b.bits));
+    progress.update("voxelize + reduce", voxels_so_far);
+    t_sink += seconds_since(ts);
+  });
+  const double t_vox_total = seconds_since(t);
+  t = Clock::now();
+  Reducer::Result red = reducer.finish();
+  const double t_reduce = t_sink + seconds_since(t);
+  progress.done();
+
+  t = Clock::now();
+  EncodeInput in{grid, red.svo.voxels};
+  BuildOutcome out;
+  out.structures = encode_all(red, in, cfg.request);
+  const double t_encode = seconds_since(t);
+
+  nlohmann::json& j = out.record;
+  j["schema_version"] = kBuildSchemaVersion;
+  j["tool"] = {{"name", "ssvdag"}, {"version", project_version()}, {"git_revision", git_revision()}};
+  j["machine"] = to_json(machine_info());
+  const bool proc = cfg.input.rfind("proc:", 0) == 0;
+  j["input"] = {{"spec", cfg.input},
+                {"kind", proc ? "procedural" : "mesh"},
+                {"path", scene.resolved},
+                {"sha256", scene.sha256},
+                {"triangles", scene.triangles},
+                {"polygons", scene.polygons},
+                {"degenerate_triangles", scene.degenerate},
+                {"bounds_min", lo},
+                {"bounds_max", hi}};
+  j["levels"] = cfg.levels;
+  j["resolution"] = grid.resolution();
+  j["grid"] = {{"origin", grid.origin}, {"size", grid.size}, {"voxel_size", grid.voxel_size()}};
+  j["voxels"] = red.svo.voxels;
+  std::vector<std::string> names;
+  for (Format f : cfg.request.formats) names.push_back(format_name(f));
+  j["options"] = {{"structures", names},
+                  {"matching", matching_name(cfg.request.matching)},
+                  {"ordering", ordering_name(cfg.request.encode.ordering)},
+                  {"pointer_compaction", cfg.request.encode.compact_pointers},
+                  {"threads", cfg.threads}};
+  // The SVO's node counts are always known, even when its bytes were not requested.
+  j["svo_nodes_per_level"] = red.svo.nodes_per_level;
+  j["svo_nodes"] = red.svo.total();
+  nlohmann::json st = nlohmann::json::object();
+  for (const Structure& s : out.structures) st[format_name(s.info().format)] = structure_json(s);
+  j["structures"] = st;
+  j["voxelizer"] = {{"bricks", vs.bricks}, {"chunks", vs.chunks}, {"bin_entries", vs.bin_entries}};
+  j["timings_s"] = {{"read", t_read},
+                    {"voxelize", t_vox_total - t_sink},
+                    {"reduce", t_reduce},
+                    {"encode", t_encode},
+                    {"total", seconds_since(t_all)}};
+  j["throughput_voxels_per_s"] = double(red.svo.voxels) / std::max(1e-9, seconds_since(t_all));
+  j["peak_rss_bytes"] = peak_rss_bytes();
+  return out;
+}
+
+void write_build(const std::filesystem::path& dir, BuildOutcome& outcome) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(dir.string() + ": cannot create directory: " + ec.message());
+  std::vector<std::filesystem::path> written;
+  try {
+    const auto t = Clock::now();
+    for (const Structure& s : outcome.structures) {
+      const auto p = dir / structure_file_name(s.info().format);
+      write_structure(p, s);
+      written.push_back(p);
+    }
+    outcome.record["timings_s"]["write"] = seconds_since(t);
+    outcome.record["peak_rss_bytes"] = peak_rss_bytes();
+    write_file_atomic(dir / "build.json", outcome.record.dump(2) + "\n");
+  } catch (...) {
+    for (const auto& p : written) std::filesystem::remove(p, ec);
+    throw;
+  }
+}
+
+std::vector<VerifyItem> verify_build_dir(const std::filesystem::path& dir, int threads,
+                                         const std::filesystem::path& data_root) {
+  const auto json_path = dir / "build.json";
+  nlohmann::json rec;
+  try {
+    rec = nlohmann::json::parse(read_file(json_path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(json_path.string() + ": not valid JSON: " + e.what());
+  }
+  if (rec.value("schema_version", 0) != kBuildSchemaVersion)
+    throw InputError(json_path.string() + ": unsupported schema_version");
+  const std::string spec = rec.at("input").at("spec");
+  std::string path = rec.at("input").value("path", "");
+  SceneInfo scene;
+  // Prefer the recorded absolute path; fall back to the spec and the data root.
+  const bool proc = spec.rfind("proc:", 0) == 0;
+  const TriangleSoup soup =
+      load_scene(!proc && !path.empty() && std::filesystem::exists(path) ? path : spec, data_root, &scene);
+  if (!proc && scene.sha256 != rec.at("input").value("sha256", ""))
+    throw InputError(scene.resolved + ": sha256 differs from the one recorded in " + json_path.string() +
+                     " (the input changed since the build)");
+  const int levels = rec.at("levels");
+  std::array<double, 3> lo, hi;
+  soup.bounds(lo, hi);
+  const GridSpec grid = grid_for_bounds(lo, hi, levels);
+  std::vector<Brick> expected;
+  voxelize(soup, grid, threads, [&](std::span<const Brick> b) { expected.insert(expected.end(), b.begin(), b.end()); });
+
+  std::vector<VerifyItem> items;
+  for (auto& [name, s] : rec.at("structures").items()) {
+    VerifyItem item;
+    const auto f = parse_format(name);
+    if (!f) throw InputError(json_path.string() + ": unknown structure '" + name + "'");
+    item.format = *f;
+    item.file = (dir / s.at("file").get<std::string>()).string();
+    try {
+      const Structure st = load_structure(item.file);
+      if (st.info().format != *f || st.info().levels != levels) throw FormatError(item.file + ": format or levels differ from build.json");
+      // Compare while decoding: nothing of the structure's size is materialised.
+      size_t pos = 0;
+      decode_bricks(st, [&](std::span<const Brick> b) {
+        for (const Brick& x : b) {
+          if (!item.message.empty()) return;
+          if (pos >= expected.size() || !(expected[pos] == x))
+            item.message = describe_mismatch(pos < expected.size() ? &expected[pos] : nullptr, &x);
+          ++pos;
+        }
+      });
+      if (item.message.empty() && pos < expected.size()) item.message = describe_mismatch(&expected[pos], nullptr);
+      item.ok = item.message.empty();
+      if (item.ok && st.info().voxels != rec.at("voxels").get<uint64_t>()) {
+        item.ok = false;
+        item.message = "voxel count in the file differs from build.json";
+      }
+    } catch (const Error& e) {
+      item.ok = false;
+      item.message = e.what();
+    }
+    items.push_back(item);
+  }
+  return items;
+}
+
+}  // namespace ssv

@@ -1,0 +1,56 @@
+#pragma once
+// One build: scene -> voxels -> reduction -> the requested structures, with every figure
+// and timing recorded; and the verification of a build directory against a fresh
+// voxelization of the recorded input. Used by `ssvdag build` / `verify` and the sweeps.
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/grid.h"
+#include "structures/encode_all.h"
+
+namespace ssv {
+
+inline constexpr int kBuildSchemaVersion = 1;
+
+struct BuildConfig {
+  std::string input;                // mesh path or "proc:<name>"
+  std::filesystem::path data_root;  // for relative mesh paths
+  int levels = 10;
+  StructureRequest request;
+  int threads = 1;
+  bool progress = false;            // a progress line on stderr
+};
+
+struct BuildOutcome {
+  nlohmann::json record;  // the content of build.json
+  std::vector<Structure> structures;
+};
+
+BuildOutcome run_build(const BuildConfig& cfg);
+
+// Writes <format>.ssv for each structure and build.json (last), each atomically. On a
+// failure, files this call wrote are removed again.
+void write_build(const std::filesystem::path& dir, BuildOutcome& outcome);
+
+struct VerifyItem {
+  Format format;
+  std::string file;
+  bool ok = false;
+  std::string message;  // the first differing voxel, or the load error
+};
+
+// Checks every structure listed in dir/build.json against a fresh voxelization of the
+// recorded input at the recorded level. Throws InputError when the input cannot be found
+// or has changed (sha256).
+std::vector<VerifyItem> verify_build_dir(const std::filesystem::path& dir, int threads,
+                                         const std::filesystem::path& data_root);
+
+// The first voxel where two sorted brick streams differ, as "voxel (x, y, z) ...", or
+// empty when they are equal.
+std::string first_difference(const std::vector<Brick>& expected, const std::vector<Brick>& got);
+
+}  // namespace ssv

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs every Debian package ssvdag needs (idempotent, non-interactive), then
+# configures and builds Release into build/. Safe to run again.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+pkgs=(
+  build-essential cmake pkg-config git
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libglm-dev nlohmann-json3-dev libopenmesh-dev libcli11-dev
+  libtbb-dev zlib1g-dev libzip-dev libssl-dev
+  # libzip's CMake package config refers to its command-line tools.
+  zipcmp zipmerge ziptool
+  # Checks that the layout headers compile as GLSL.
+  glslang-tools
+)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  sudo_cmd=""
+  [[ $(id -u) -ne 0 ]] && sudo_cmd="sudo"
+  echo "setup: installing ${missing[*]}"
+  $sudo_cmd env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+  $sudo_cmd env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+build_type=${SSVDAG_BUILD_TYPE:-Release}
+cmake -S "$here" -B "$here/build" -DCMAKE_BUILD_TYPE="$build_type" >/dev/null
+cmake --build "$here/build" -j"$(nproc)"

@@ -1,0 +1,48 @@
+/* Shims that let one layout header compile both as C++ (the encoders, the decoder and the
+   reference tracer) and as GLSL 4.50 (the shader tracer). A layout reads its structure
+   through an abstract word buffer, as PNanoVDB does:
+     ssv_read32(buf, i)  the i-th 32-bit word of the structure's buffer
+     ssv_read16(buf, i)  the i-th 16-bit half-word (little-endian halves of the words)
+   In GLSL the program declares the buffer before including this file:
+     layout(std430, binding = 0) readonly buffer SsvWords { uint ssv_words[]; };
+   and `buf` is a dummy argument. Headers use only the common subset: scalar uint math,
+   no pointers, no recursion, out parameters through SSV_OUT. */
+#ifndef SSV_LAYOUT_SHIM_H
+#define SSV_LAYOUT_SHIM_H
+
+#ifdef GL_core_profile
+#define SSV_GLSL 1
+#endif
+
+#ifdef SSV_GLSL
+#define SSV_FUNC
+#define SSV_OUT(T) out T
+#define ssv_uint uint
+#define SSV_BUF uint
+#define ssv_popcount(x) uint(bitCount(x))
+SSV_FUNC ssv_uint ssv_read32(SSV_BUF buf, ssv_uint i) { return ssv_words[i]; }
+#else
+#include <cstdint>
+typedef uint32_t ssv_uint;
+struct ssv_buf_t {
+  const uint32_t* words;
+};
+#define SSV_BUF ssv_buf_t
+#define SSV_FUNC inline
+#define SSV_OUT(T) T&
+#define ssv_popcount(x) ssv_uint(__builtin_popcount(x))
+SSV_FUNC ssv_uint ssv_read32(SSV_BUF buf, ssv_uint i) { return buf.words[i]; }
+#endif
+
+SSV_FUNC ssv_uint ssv_read16(SSV_BUF buf, ssv_uint i) {
+  return (ssv_read32(buf, i >> 1u) >> ((i & 1u) * 16u)) & 0xFFFFu;
+}
+
+/* Voxel v (6-bit Morton index in its 4^3 brick) of a brick stored as two words, seen
+   through reflection state t: mirroring axis a flips index bits a and a+3. */
+SSV_FUNC ssv_uint ssv_brick_voxel(ssv_uint lo, ssv_uint hi, ssv_uint v, ssv_uint t) {
+  ssv_uint s = v ^ (t | (t << 3u));
+  return ((s < 32u ? lo : hi) >> (s & 31u)) & 1u;
+}
+
+#endif

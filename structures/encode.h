@@ -1,0 +1,23 @@
+#pragma once
+// The five encoders. Each takes the graph kind its format is defined over, so encoding a
+// plain graph as SSVDAG (or a symmetric one as SVDAG) does not compile. Each validates
+// the structure it produced before returning it. Offsets that do not fit a format are a
+// LimitError, never a silent wrap.
+#include "builders/reduce/dag.h"
+#include "builders/reduce/reduce.h"
+#include "structures/structure.h"
+
+namespace ssv {
+
+struct EncodeInput {
+  GridSpec grid;
+  uint64_t voxels = 0;
+};
+
+Structure encode_svo(const SvoStream& svo, const SvoCounts& counts, const EncodeInput& in);
+Structure encode_svdag(const PlainDag& dag, const EncodeInput& in);
+Structure encode_ussvdag(const SymDag& dag, const EncodeInput& in);
+Structure encode_esvdag(const PlainDag& dag, const EncodeInput& in, const EncodeOptions& opt);
+Structure encode_ssvdag(const SymDag& dag, const EncodeInput& in, const EncodeOptions& opt);
+
+}  // namespace ssv

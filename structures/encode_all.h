@@ -1,0 +1,24 @@
+#pragma once
+// Which graphs a set of formats needs, and the encoding of all requested formats from
+// one reduction: the glue between the reducer and the five encoders.
+#include <vector>
+
+#include "builders/reduce/reduce.h"
+#include "structures/encode.h"
+
+namespace ssv {
+
+struct StructureRequest {
+  std::vector<Format> formats{std::begin(kAllFormats), std::end(kAllFormats)};
+  Matching matching = Matching::kExact;  // for the symmetric formats
+  EncodeOptions encode;
+};
+
+// Builds only the graphs the formats need (no SymDag without USSVDAG/SSVDAG, no SVO
+// bytes without SVO).
+ReduceOptions reduce_options_for(const StructureRequest& req, int levels);
+
+// One structure per requested format, in request order.
+std::vector<Structure> encode_all(const Reducer::Result& r, const EncodeInput& in, const StructureRequest& req);
+
+}  // namespace ssv

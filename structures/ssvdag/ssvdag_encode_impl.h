@@ -1,0 +1,140 @@
+#pragma once
+// The compact layout writer, shared by SSVDAG and ESVDAG (all tags 0). The layout is
+// described once, in structures/ssvdag/ssvdag_layout.h.
+#include <algorithm>
+#include <bit>
+#include <numeric>
+
+#include "common/errors.h"
+#include "structures/decode.h"
+#include "structures/encode.h"
+#include "structures/ssvdag/ssvdag_layout.h"
+
+namespace ssv::detail {
+
+// Order of one level's nodes: most referenced (or most references per level-word) first,
+// ties by id so the result is deterministic.
+inline std::vector<uint32_t> frequency_order(const DagLevel& lv, const std::vector<uint64_t>& size, Ordering o) {
+  std::vector<uint32_t> order(lv.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    const uint64_t ra = lv.refs[a], rb = lv.refs[b];
+    if (o == Ordering::kRefsPerWord) {
+      const unsigned __int128 x = (unsigned __int128)ra * size[b], y = (unsigned __int128)rb * size[a];
+      if (x != y) return x > y;
+    } else if (ra != rb) {
+      return ra > rb;
+    }
+    return a < b;
+  });
+  return order;
+}
+
+template <class DagT>
+Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const EncodeOptions& opt, Format format) {
+  const bool tags = format == Format::kSsvdag;
+  const char* fname = format_name(format);
+  const int L = dag.levels();
+  const int leaf = L - 2;
+  const int n = L - 1;  // stored levels 0 .. L-2
+  // offset[l][id]: position of node id in level l, in level-words.
+  std::vector<std::vector<uint64_t>> offset(static_cast<size_t>(n));
+  std::vector<std::vector<uint32_t>> order(static_cast<size_t>(n));
+  std::vector<uint64_t> level_words(static_cast<size_t>(n), 0);
+  {
+    const DagLevel& lv = dag.level(leaf);
+    std::vector<uint64_t> ones(lv.size(), 1);
+    order[size_t(leaf)] = frequency_order(lv, ones, opt.ordering);
+    offset[size_t(leaf)].resize(lv.size());
+    uint64_t k = 0;
+    for (uint32_t id : order[size_t(leaf)]) offset[size_t(leaf)][id] = k++;
+    level_words[size_t(leaf)] = k;
+  }
+  auto pointer_halves = [&](uint64_t child_offset) -> uint64_t {
+    return opt.compact_pointers && child_offset < SSVDAG_SHORT_OFFSET_LIMIT ? 1 : 2;
+  };
+  for (int l = leaf - 1; l >= 0; --l) {
+    const DagLevel& lv = dag.level(l);
+    const auto& below = offset[size_t(l + 1)];
+    std::vector<uint64_t> size(lv.size(), 1);
+    for (uint32_t id = 0; id < lv.size(); ++id)
+      for (uint32_t c : lv.children(id)) size[id] += pointer_halves(below[c]);
+    order[size_t(l)] = frequency_order(lv, size, opt.ordering);
+    offset[size_t(l)].resize(lv.size());
+    uint64_t k = 0;
+    for (uint32_t id : order[size_t(l)]) {
+      offset[size_t(l)][id] = k;
+      k += size[id];
+    }
+    level_words[size_t(l)] = k;
+  }
+  for (int l = 0; l < n; ++l)
+    if (level_words[size_t(l)] > SSVDAG_LONG_OFFSET_LIMIT)
+      throw LimitError(std::string(fname) + ": level " + std::to_string(l) + " has " +
+                       std::to_string(level_words[size_t(l)]) + " level-words, over the 2^30 pointer range");
+  // Half-word starts of each level; the leaf level on an 8-byte boundary.
+  std::vector<uint64_t> start(static_cast<size_t>(n));
+  uint64_t h = 2 * (2 + uint64_t(n));
+  for (int l = 0; l < n; ++l) {
+    if (l == leaf) h = (h + 3) & ~uint64_t(3);
+    start[size_t(l)] = h;
+    h += level_words[size_t(l)] * (l == leaf ? 4 : 1);
+  }
+  if (h > 0xFFFFFFFFull)
+    throw LimitError(std::string(fname) + ": " + std::to_string(h) + " half-words exceed the 32-bit index range");
+  std::vector<uint32_t> words((h + 1) / 2, 0);
+  auto put16 = [&](uint64_t i, uint32_t v) { words[i >> 1] |= (v & 0xFFFFu) << ((i & 1) * 16); };
+  words[0] = uint32_t(n);
+  words[1] = tags ? dag.root().tag : 0u;
+  for (int l = 0; l < n; ++l) words[2 + size_t(l)] = uint32_t(start[size_t(l)]);
+  uint64_t inner_halves = 0;
+  for (int l = 0; l < leaf; ++l) {
+    const DagLevel& lv = dag.level(l);
+    const auto& below = offset[size_t(l + 1)];
+    for (uint32_t id = 0; id < lv.size(); ++id) {
+      uint64_t p = start[size_t(l)] + offset[size_t(l)][id];
+      const uint64_t node = p++;
+      uint32_t header = 0;
+      auto kids = lv.children(id);
+      size_t k = 0;
+      for (unsigned s = 0; s < 8; ++s) {
+        if (!(lv.mask(id) >> s & 1u)) continue;
+        const uint64_t off = below[kids[k++]];
+        const uint32_t tag = tags ? lv.tag(id, s) : 0u;
+        if (pointer_halves(off) == 1) {
+          header |= 1u << (2 * s);
+          put16(p++, tag << 13 | uint32_t(off));
+        } else {
+          header |= (2u | uint32_t(off >> 29)) << (2 * s);
+          const uint32_t v = tag << 29 | uint32_t(off & 0x1FFFFFFFu);
+          put16(p++, v >> 16);
+          put16(p++, v);
+        }
+      }
+      put16(node, header);
+      inner_halves += p - node;
+    }
+  }
+  const DagLevel& lv = dag.level(leaf);
+  for (uint32_t id = 0; id < lv.size(); ++id) {
+    const uint64_t b = dag.brick_bits(id);
+    const uint64_t w = (start[size_t(leaf)] + 4 * offset[size_t(leaf)][id]) / 2;
+    words[w] = uint32_t(b);
+    words[w + 1] = uint32_t(b >> 32);
+  }
+  StructureInfo info;
+  info.format = format;
+  info.levels = L;
+  info.grid = in.grid;
+  info.voxels = in.voxels;
+  info.matching = tags ? dag.matching() : Matching::kIdentity;
+  info.ordering = opt.ordering;
+  info.compact_pointers = opt.compact_pointers;
+  info.nodes_per_level = dag.nodes_per_level();
+  info.data_bytes = 2 * inner_halves + 8 * uint64_t(lv.size());
+  Structure s = StructureFactory::make(std::move(info), std::move(words));
+  validate_structure(s);
+  return s;
+}
+
+}  // namespace ssv::detail

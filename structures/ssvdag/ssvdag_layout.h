@@ -1,0 +1,81 @@
+/* Compact layout of SSVDAG (Villanueva et al. 2016), also used by ESVDAG with every tag
+   zero (structures/esvdag/esvdag_layout.h). Shared by encoder, C++ decoder and GLSL.
+
+   Buffer of 32-bit words, read as 16-bit half-words where noted:
+     word 0              n = number of stored levels (L - 1: levels 0 .. L-2)
+     word 1              reflection tag of the root pointer (bits 0-2)
+     word 2 + l          start of level l, in half-words from the buffer start
+                         (the leaf level starts on an 8-byte boundary)
+   A level is an array of level-words: half-words for inner levels 0 .. L-3, 64-bit
+   words for the leaf level L-2. Nodes are sorted by the encoder (most referenced first)
+   so that the first 2^13 level-words of each level can be reached by short pointers.
+
+   Inner node: a 16-bit header, then the pointers of the present children in slot order.
+     15 14 13 12 ...            3  2  1  0
+     +-----+-----+----- ... -----+-----+-----+
+     | s=7 | s=6 |      ...      | s=1 | s=0 |   2-bit code per child slot s
+     +-----+-----+----- ... -----+-----+-----+
+     code 00: empty, nothing stored
+     code 01: one half-word:   [15:13] tag, [12:0] offset
+     code 1b: two half-words, high half first: [31:29] tag, [28:0] offset bits 0-28;
+              the code's low bit b is offset bit 29 (offsets below 2^30)
+   An offset counts level-words of the child level from that level's start.
+   Leaf (level L-2): a 4^3 brick, 64 bits (half-words 0-1: voxels 0-31, 2-3: 32-63). */
+#ifndef SSV_SSVDAG_LAYOUT_H
+#define SSV_SSVDAG_LAYOUT_H
+#include "structures/common/layout_shim.h"
+
+#define SSVDAG_SHORT_OFFSET_LIMIT 8192u       /* 2^13 level-words */
+#define SSVDAG_LONG_OFFSET_LIMIT 1073741824u  /* 2^30 level-words */
+
+SSV_FUNC ssv_uint ssvdag_level_count(SSV_BUF buf) { return ssv_read32(buf, 0u); }
+SSV_FUNC ssv_uint ssvdag_level_start(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 2u + level); }
+SSV_FUNC ssv_uint ssvdag_root(SSV_BUF buf) { return ssvdag_level_start(buf, 0u); }
+SSV_FUNC ssv_uint ssvdag_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 7u; }
+
+/* Half-words taken by the pointers of slots below `slot`, from the header codes. */
+SSV_FUNC ssv_uint ssvdag_pointer_halves_before(ssv_uint header, ssv_uint slot) {
+  ssv_uint below = (1u << (2u * slot)) - 1u;
+  ssv_uint hi = header & 0xAAAAu & below;
+  ssv_uint lo = header & 0x5555u & below & ~(hi >> 1u);
+  return 2u * ssv_popcount(hi) + ssv_popcount(lo);
+}
+
+/* Half-words of a whole inner node: header plus all pointers. */
+SSV_FUNC ssv_uint ssvdag_node_halves(ssv_uint header) { return 1u + ssvdag_pointer_halves_before(header, 8u); }
+
+SSV_FUNC ssv_uint ssvdag_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) {
+  ssv_uint h = ssv_read16(buf, node);
+  ssv_uint m = 0u;
+  for (ssv_uint s = 0u; s < 8u; ++s)
+    if (((h >> (2u * s)) & 3u) != 0u) m |= 1u << s;
+  return m;
+}
+
+/* Half-word index of child `slot` (present) of the inner node at half-word `node` of
+   `level`, and the pointer's tag. */
+SSV_FUNC ssv_uint ssvdag_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot, SSV_OUT(ssv_uint) tag) {
+  ssv_uint h = ssv_read16(buf, node);
+  ssv_uint code = (h >> (2u * slot)) & 3u;
+  ssv_uint p = node + 1u + ssvdag_pointer_halves_before(h, slot);
+  ssv_uint offset;
+  if (code == 1u) {
+    ssv_uint v = ssv_read16(buf, p);
+    tag = v >> 13u;
+    offset = v & 0x1FFFu;
+  } else {
+    ssv_uint v = (ssv_read16(buf, p) << 16u) | ssv_read16(buf, p + 1u);
+    tag = v >> 29u;
+    offset = (v & 0x1FFFFFFFu) | ((code & 1u) << 29u);
+  }
+  ssv_uint child_level = level + 1u;
+  ssv_uint scale = (child_level + 1u == ssvdag_level_count(buf)) ? 4u : 1u;
+  return ssvdag_level_start(buf, child_level) + offset * scale;
+}
+
+SSV_FUNC void ssvdag_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SSV_OUT(ssv_uint) hi) {
+  lo = ssv_read32(buf, node >> 1u);
+  hi = ssv_read32(buf, (node >> 1u) + 1u);
+}
+
+#endif

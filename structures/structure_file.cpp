@@ -1,0 +1,124 @@
+#include "structures/structure_file.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+
+#include "common/atomic_file.h"
+#include "common/errors.h"
+#include "structures/decode.h"
+
+namespace ssv {
+namespace {
+
+constexpr char kMagic[8] = {'S', 'S', 'V', 'D', 'A', 'G', 'S', '\0'};
+constexpr size_t kFixedHeader = 80;
+
+template <class T>
+void put(std::string& out, T v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+
+class Reader {
+ public:
+  Reader(const std::string& bytes, const std::filesystem::path& path) : b_(bytes), path_(path) {}
+  template <class T>
+  T get() {
+    if (pos_ + sizeof(T) > b_.size()) fail("truncated header");
+    T v;
+    std::memcpy(&v, b_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+  size_t pos() const { return pos_; }
+  [[noreturn]] void fail(const std::string& what) const { throw FormatError(path_.string() + ": " + what); }
+
+ private:
+  const std::string& b_;
+  const std::filesystem::path& path_;
+  size_t pos_ = 0;
+};
+
+}  // namespace
+
+uint64_t fnv1a64(const void* data, size_t n, uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 0x100000001B3ull;
+  return h;
+}
+
+std::string structure_file_name(Format f) { return std::string(format_name(f)) + ".ssv"; }
+
+void write_structure(const std::filesystem::path& path, const Structure& s) {
+  const StructureInfo& i = s.info();
+  std::string out;
+  out.reserve(kFixedHeader + 8 * i.nodes_per_level.size() + 4 * s.words().size() + 8);
+  out.append(kMagic, 8);
+  put<uint32_t>(out, kStructureFileVersion);
+  put<uint32_t>(out, uint32_t(i.format));
+  put<uint32_t>(out, uint32_t(i.levels));
+  const uint32_t flags = uint32_t(i.matching) | (i.ordering == Ordering::kRefsPerWord ? 4u : 0u) |
+                         (i.compact_pointers ? 8u : 0u);
+  put<uint32_t>(out, flags);
+  for (double d : i.grid.origin) put<double>(out, d);
+  put<double>(out, i.grid.size);
+  put<uint64_t>(out, i.voxels);
+  put<uint64_t>(out, i.data_bytes);
+  put<uint64_t>(out, s.words().size());
+  for (uint64_t c : i.nodes_per_level) put<uint64_t>(out, c);
+  out.append(reinterpret_cast<const char*>(s.words().data()), s.words().size() * 4);
+  put<uint64_t>(out, fnv1a64(out.data(), out.size()));
+  write_file_atomic(path, out);
+}
+
+Structure load_structure(const std::filesystem::path& path) {
+  const std::string bytes = read_file(path);
+  Reader r(bytes, path);
+  if (bytes.size() < kFixedHeader + 8) r.fail("too short to be a structure file (" + std::to_string(bytes.size()) + " bytes)");
+  if (std::memcmp(bytes.data(), kMagic, 8) != 0) r.fail("not a structure file (bad magic)");
+  r.get<uint64_t>();
+  const uint32_t version = r.get<uint32_t>();
+  if (version != kStructureFileVersion)
+    r.fail("unsupported version " + std::to_string(version) + " (this build reads " +
+           std::to_string(kStructureFileVersion) + ")");
+  StructureInfo info;
+  const uint32_t format = r.get<uint32_t>();
+  if (format < 1 || format > 5) r.fail("unknown format code " + std::to_string(format));
+  info.format = Format(format);
+  const uint32_t levels = r.get<uint32_t>();
+  if (levels < uint32_t(kMinLevels) || levels > uint32_t(kMaxLevels)) r.fail("levels " + std::to_string(levels) + " out of range");
+  info.levels = int(levels);
+  info.grid.levels = int(levels);
+  const uint32_t flags = r.get<uint32_t>();
+  if ((flags & 3u) > 2u || (flags >> 4)) r.fail("bad flags");
+  info.matching = Matching(flags & 3u);
+  info.ordering = flags & 4u ? Ordering::kRefsPerWord : Ordering::kRefs;
+  info.compact_pointers = flags & 8u;
+  if (format_is_symmetric(info.format) == (info.matching == Matching::kIdentity)) r.fail("matching does not fit the format");
+  for (double& d : info.grid.origin) d = r.get<double>();
+  info.grid.size = r.get<double>();
+  for (double d : info.grid.origin)
+    if (!std::isfinite(d)) r.fail("world origin is not finite");
+  if (!(info.grid.size > 0) || !std::isfinite(info.grid.size)) r.fail("world size is not positive");
+  info.voxels = r.get<uint64_t>();
+  info.data_bytes = r.get<uint64_t>();
+  const uint64_t words = r.get<uint64_t>();
+  const uint64_t expect = kFixedHeader + 8ull * levels + 8;
+  if (words > (bytes.size() - std::min<uint64_t>(bytes.size(), expect)) / 4 || expect + 4 * words != bytes.size())
+    r.fail("size " + std::to_string(bytes.size()) + " bytes does not match its header (truncated or padded)");
+  for (uint32_t l = 0; l < levels; ++l) info.nodes_per_level.push_back(r.get<uint64_t>());
+  uint64_t stored;
+  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
+  if (fnv1a64(bytes.data(), bytes.size() - 8) != stored) r.fail("checksum mismatch (corrupt file)");
+  std::vector<uint32_t> buf(words);
+  std::memcpy(buf.data(), bytes.data() + r.pos(), words * 4);
+  Structure s = StructureFactory::make(std::move(info), std::move(buf));
+  try {
+    validate_structure(s);
+  } catch (const FormatError& e) {
+    r.fail(e.what());
+  }
+  return s;
+}
+
+}  // namespace ssv
