@@ -9,6 +9,11 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# popcnt is on every x86-64 CPU since 2008; without it std::popcount is a libgcc call.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_compile_options(-mpopcnt)
+endif()
+
 option(SSVDAG_BUILD_TESTS "Build the unit tests" ON)
 option(SSVDAG_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
 

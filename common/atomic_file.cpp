@@ -12,23 +12,26 @@
 
 namespace ssv {
 
-void write_file_atomic(const std::filesystem::path& path, std::span<const char> bytes) {
+void write_file_atomic(const std::filesystem::path& path, std::initializer_list<std::span<const char>> pieces) {
   const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) throw Error(path.string() + ": cannot create: " + std::strerror(errno));
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const std::string why = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw Error(path.string() + ": write failed: " + why);
+  auto fail = [&](const char* what) {
+    const std::string why = std::strerror(errno);
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw Error(path.string() + ": " + what + ": " + why);
+  };
+  for (const auto& bytes : pieces) {
+    size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) fail("write failed");
+      done += size_t(n);
     }
-    done += size_t(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if (::close(fd) != 0) {
     ::unlink(tmp.c_str());
     throw Error(path.string() + ": write failed: " + std::strerror(errno));
   }
@@ -37,6 +40,10 @@ void write_file_atomic(const std::filesystem::path& path, std::span<const char> 
     ::unlink(tmp.c_str());
     throw Error(path.string() + ": rename failed: " + why);
   }
+}
+
+void write_file_atomic(const std::filesystem::path& path, std::span<const char> bytes) {
+  write_file_atomic(path, {bytes});
 }
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& text) {

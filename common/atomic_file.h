@@ -1,12 +1,17 @@
 #pragma once
 // Result files are written to a temporary name beside the target and renamed into place,
 // so a reader never sees a half-written file and a failed run leaves nothing behind.
+// No fsync: the rename is atomic against a killed process, which is what a sweep must
+// survive; durability against power loss is not worth its cost on 100 MB outputs.
 #include <filesystem>
+#include <initializer_list>
 #include <span>
 #include <string>
 
 namespace ssv {
 
+// Writes the concatenation of the pieces.
+void write_file_atomic(const std::filesystem::path& path, std::initializer_list<std::span<const char>> pieces);
 void write_file_atomic(const std::filesystem::path& path, std::span<const char> bytes);
 void write_file_atomic(const std::filesystem::path& path, const std::string& text);
 std::string read_file(const std::filesystem::path& path);  // throws InputError naming the file

@@ -4,7 +4,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 pkgs=(
-  build-essential cmake pkg-config git
+  build-essential cmake pkg-config git python3
   libgtest-dev libgmock-dev libbenchmark-dev
   libglm-dev nlohmann-json3-dev libopenmesh-dev libcli11-dev
   libtbb-dev zlib1g-dev libzip-dev libssl-dev

@@ -51,24 +51,25 @@ std::string structure_file_name(Format f) { return std::string(format_name(f)) +
 
 void write_structure(const std::filesystem::path& path, const Structure& s) {
   const StructureInfo& i = s.info();
-  std::string out;
-  out.reserve(kFixedHeader + 8 * i.nodes_per_level.size() + 4 * s.words().size() + 8);
-  out.append(kMagic, 8);
-  put<uint32_t>(out, kStructureFileVersion);
-  put<uint32_t>(out, uint32_t(i.format));
-  put<uint32_t>(out, uint32_t(i.levels));
+  std::string head;
+  head.append(kMagic, 8);
+  put<uint32_t>(head, kStructureFileVersion);
+  put<uint32_t>(head, uint32_t(i.format));
+  put<uint32_t>(head, uint32_t(i.levels));
   const uint32_t flags = uint32_t(i.matching) | (i.ordering == Ordering::kRefsPerWord ? 4u : 0u) |
                          (i.compact_pointers ? 8u : 0u);
-  put<uint32_t>(out, flags);
-  for (double d : i.grid.origin) put<double>(out, d);
-  put<double>(out, i.grid.size);
-  put<uint64_t>(out, i.voxels);
-  put<uint64_t>(out, i.data_bytes);
-  put<uint64_t>(out, s.words().size());
-  for (uint64_t c : i.nodes_per_level) put<uint64_t>(out, c);
-  out.append(reinterpret_cast<const char*>(s.words().data()), s.words().size() * 4);
-  put<uint64_t>(out, fnv1a64(out.data(), out.size()));
-  write_file_atomic(path, out);
+  put<uint32_t>(head, flags);
+  for (double d : i.grid.origin) put<double>(head, d);
+  put<double>(head, i.grid.size);
+  put<uint64_t>(head, i.voxels);
+  put<uint64_t>(head, i.data_bytes);
+  put<uint64_t>(head, s.words().size());
+  for (uint64_t c : i.nodes_per_level) put<uint64_t>(head, c);
+  const std::span<const char> body(reinterpret_cast<const char*>(s.words().data()), s.words().size() * 4);
+  const uint64_t sum = fnv1a64(body.data(), body.size(), fnv1a64(head.data(), head.size()));
+  std::string tail;
+  put<uint64_t>(tail, sum);
+  write_file_atomic(path, {std::span<const char>(head), body, std::span<const char>(tail)});
 }
 
 Structure load_structure(const std::filesystem::path& path) {

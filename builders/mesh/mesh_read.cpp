@@ -233,6 +233,11 @@ std::string ext_of(const fs::path& p) {
   return lower(e);
 }
 
+std::string describe_ext(const fs::path& p) {
+  const std::string e = p.extension().string();
+  return e.empty() ? std::string("(no file extension)") : "'" + e + "'";
+}
+
 bool known_mesh_ext(const std::string& e) { return e == "obj" || e == "ply" || e == "off" || e == "stl"; }
 
 std::string sha256_hex(const std::string& bytes) {
@@ -689,8 +694,8 @@ TriangleSoup read_mesh(const fs::path& path, SceneInfo* info) {
   if (ext == "gz") {
     ext = ext_of(path.stem());
     if (!known_mesh_ext(ext))
-      fail(where, "unknown mesh format '" + path.stem().extension().string() +
-                      "' inside .gz (expected X.obj.gz, X.ply.gz, X.off.gz or X.stl.gz)");
+      fail(where, "unknown mesh format " + describe_ext(path.stem()) +
+                      " inside .gz (expected X.obj.gz, X.ply.gz, X.off.gz or X.stl.gz)");
     bytes = gunzip(bytes, where);
     real_file.clear();
   } else if (ext == "zip") {
@@ -700,8 +705,8 @@ TriangleSoup read_mesh(const fs::path& path, SceneInfo* info) {
     real_file.clear();
     data_where = where + ": entry '" + entry + "'";
   } else if (!known_mesh_ext(ext)) {
-    fail(where, "unknown mesh format '" + path.extension().string() +
-                    "' (expected .obj, .ply, .off or .stl, optionally .gz, or a .zip holding one)");
+    fail(where, "unknown mesh format " + describe_ext(path) +
+                    " (expected .obj, .ply, .off or .stl, optionally .gz, or a .zip holding one)");
   }
 
   uint64_t polygons = 0;

@@ -113,6 +113,69 @@ class NodeTable {
   size_t count_ = 0;
 };
 
+// Bricks (level L-2 nodes) are the most numerous nodes by far. Their identity is the raw
+// 64-bit grid (or, under exact matching, its canonical reflection), so a flat map from
+// that word skips the record construction for every brick seen before.
+class BrickCache {
+ public:
+  BrickCache() : keys_(1 << 12, 0), vals_(1 << 12, 0) {}
+  // Returns the slot for key; *found tells whether it holds the key already.
+  size_t find(uint64_t key, bool* found) const {
+    const size_t mask = keys_.size() - 1;
+    size_t i = size_t((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+    for (;; i = (i + 1) & mask) {
+      if (keys_[i] == key) {
+        *found = true;
+        return i;
+      }
+      if (keys_[i] == 0) {
+        *found = false;
+        return i;
+      }
+    }
+  }
+  uint64_t value(size_t slot) const { return vals_[slot]; }
+  void insert(size_t slot, uint64_t key, uint64_t value) {
+    keys_[slot] = key;
+    vals_[slot] = value;
+    if (++count_ * 2 > keys_.size()) grow();
+  }
+
+ private:
+  void grow() {
+    std::vector<uint64_t> k(keys_.size() * 2, 0), v(keys_.size() * 2, 0);
+    k.swap(keys_);
+    v.swap(vals_);
+    for (size_t j = 0; j < k.size(); ++j) {
+      if (!k[j]) continue;
+      bool f;
+      const size_t slot = find(k[j], &f);
+      keys_[slot] = k[j];
+      vals_[slot] = v[j];
+    }
+  }
+  std::vector<uint64_t> keys_, vals_;  // key 0 never occurs: bricks are non-empty
+  size_t count_ = 0;
+};
+
+// The smallest of the 8 reflections of a brick, and the transform that produces it.
+inline uint64_t canonical_brick(uint64_t w, unsigned* transform) {
+  uint64_t r[8];
+  r[0] = w;
+  r[1] = sym::reflect64(w, 1);
+  r[2] = sym::reflect64(w, 2);
+  r[3] = sym::reflect64(r[1], 2);
+  r[4] = sym::reflect64(w, 4);
+  r[5] = sym::reflect64(r[1], 4);
+  r[6] = sym::reflect64(r[2], 4);
+  r[7] = sym::reflect64(r[3], 4);
+  unsigned best = 0;
+  for (unsigned t = 1; t < 8; ++t)
+    if (r[t] < r[best]) best = t;
+  *transform = best;
+  return r[best];
+}
+
 struct OpenNode {
   uint64_t prefix = 0;
   uint8_t mask = 0;
@@ -131,15 +194,7 @@ class Reducer::Builder {
 
   void consume(std::span<const Brick> bricks) {
     for (const Brick& b : bricks) {
-      std::array<ChildRef, 8> kids{};
-      uint8_t mask = 0;
-      for (unsigned s = 0; s < 8; ++s) {
-        const uint8_t byte = uint8_t(b.bits >> (8 * s));
-        if (!byte) continue;
-        mask |= uint8_t(1u << s);
-        kids[s] = leaf(byte);
-      }
-      const ChildRef n = finalize(L_ - 2, mask, kids);
+      const ChildRef n = brick(b.bits);
       if (L_ == 2)
         root_ = n;
       else
@@ -164,6 +219,44 @@ class Reducer::Builder {
   ChildRef root() const { return root_; }
 
  private:
+  ChildRef brick_generic(uint64_t bits) {
+    std::array<ChildRef, 8> kids{};
+    uint8_t mask = 0;
+    for (unsigned s = 0; s < 8; ++s) {
+      const uint8_t byte = uint8_t(bits >> (8 * s));
+      if (!byte) continue;
+      mask |= uint8_t(1u << s);
+      kids[s] = leaf(byte);
+    }
+    return finalize(L_ - 2, mask, kids);
+  }
+
+  ChildRef brick(uint64_t bits) {
+    bool found;
+    if constexpr (!Sym) {
+      const size_t slot = cache_.find(bits, &found);
+      if (found) return {uint32_t(cache_.value(slot)), 0};
+      const ChildRef n = brick_generic(bits);
+      cache_.insert(slot, bits, n.id);
+      return n;
+    } else {
+      // Paper matching is not a geometric equivalence, so only exact matching may key
+      // bricks by their canonical reflection.
+      if (matching_ != Matching::kExact) return brick_generic(bits);
+      unsigned tw;
+      const uint64_t canon = canonical_brick(bits, &tw);
+      const size_t slot = cache_.find(canon, &found);
+      if (found) {
+        // Cached: node id, and T_R with record R = T_R(canon); bits = tw(canon).
+        const uint64_t v = cache_.value(slot);
+        return {uint32_t(v), uint8_t((v >> 32) ^ tw)};
+      }
+      const ChildRef n = brick_generic(bits);  // bits = n.tag(R)
+      cache_.insert(slot, canon, uint64_t(n.id) | uint64_t(n.tag ^ tw) << 32);
+      return n;
+    }
+  }
+
   ChildRef leaf(uint8_t mask) {
     uint8_t key = mask, tag = 0, stab = 1;
     if constexpr (Sym) {
@@ -267,6 +360,7 @@ class Reducer::Builder {
   std::vector<OpenNode> open_;
   std::vector<uint32_t> open_count_;
   std::array<int32_t, 256> leaf_id_{};
+  BrickCache cache_;
   ChildRef root_;
 };
 
@@ -274,7 +368,7 @@ class Reducer::SvoCounter {
  public:
   SvoCounter(int levels, bool keep_bytes)
       : L_(levels), keep_(keep_bytes), counts_(size_t(levels), 0), bytes_(keep_bytes ? size_t(levels) : 0),
-        prefix_(size_t(levels), 0), mask_(size_t(levels), 0) {}
+        mask_(size_t(levels), 0) {}
 
   void consume(std::span<const Brick> bricks) {
     for (const Brick& b : bricks) {
@@ -289,18 +383,21 @@ class Reducer::SvoCounter {
       }
       ++counts_[size_t(L_ - 2)];
       if (keep_) bytes_[size_t(L_ - 2)].push_back(bmask);
+      // Only the levels whose prefix changed since the previous brick open a node.
+      const uint64_t changed = started_ ? b.code ^ prev_code_ : ~uint64_t(0);
       for (int l = L_ - 3; l >= 0; --l) {
         const int shift = 3 * (L_ - 2 - l);
-        const uint64_t p = b.code >> shift;
         const unsigned slot = unsigned(b.code >> (shift - 3) & 7);
-        if (!started_ || p != prefix_[size_t(l)]) {
-          if (started_ && keep_) bytes_[size_t(l)].push_back(mask_[size_t(l)]);
-          prefix_[size_t(l)] = p;
-          mask_[size_t(l)] = 0;
-          ++counts_[size_t(l)];
+        if (shift < 64 && (changed >> shift) == 0) {
+          mask_[size_t(l)] |= uint8_t(1u << slot);
+          // Same prefix here means the same prefix at every level above as well.
+          break;
         }
-        mask_[size_t(l)] |= uint8_t(1u << slot);
+        if (started_ && keep_) bytes_[size_t(l)].push_back(mask_[size_t(l)]);
+        mask_[size_t(l)] = uint8_t(1u << slot);
+        ++counts_[size_t(l)];
       }
+      prev_code_ = b.code;
       started_ = true;
     }
   }
@@ -313,10 +410,10 @@ class Reducer::SvoCounter {
   int L_;
   bool keep_;
   bool started_ = false;
+  uint64_t prev_code_ = 0;
   uint64_t voxels_ = 0;
   std::vector<uint64_t> counts_;
   std::vector<std::vector<uint8_t>> bytes_;
-  std::vector<uint64_t> prefix_;
   std::vector<uint8_t> mask_;
 };
 

@@ -67,12 +67,53 @@ struct ChunkWorker {
   int cbits = 0;  // log2(C)
   std::vector<uint64_t> words, summary;
   uint32_t tab[3][64];
+  uint64_t umask[3][4][4];  // bits of local u-range [a, b] in a brick, per axis
   explicit ChunkWorker(int cb) : cbits(cb) {
     const size_t nwords = size_t{1} << std::max(0, 3 * cb - 6);
     words.assign(nwords, 0);
     summary.assign(std::max<size_t>(1, nwords / 64), 0);
     for (int a = 0; a < 3; ++a)
       for (uint32_t i = 0; i < 64; ++i) tab[a][i] = static_cast<uint32_t>(morton_spread(i) << a);
+    for (int a = 0; a < 3; ++a)
+      for (uint32_t lo = 0; lo < 4; ++lo)
+        for (uint32_t hi = 0; hi < 4; ++hi) {
+          uint64_t m = 0;
+          for (uint32_t x = lo; x <= hi; ++x) m |= uint64_t{1} << (morton_spread(x) << a);
+          umask[a][lo][hi] = m;
+        }
+  }
+};
+
+// Sets the scan's voxels in a chunk bitmap (local Morton order) and marks the words.
+struct ChunkSetter {
+  uint64_t* words;
+  uint64_t* summary;
+  const uint32_t *tu, *tv, *tw;
+  const uint64_t (*umask)[4];
+  uint32_t mask;
+  void col(int64_t iu, int64_t iv, int64_t k0, int64_t k1) {
+    const uint32_t b = tu[static_cast<uint32_t>(iu) & mask] | tv[static_cast<uint32_t>(iv) & mask];
+    for (int64_t k = k0; k <= k1; ++k) {
+      const uint32_t idx = b | tw[static_cast<uint32_t>(k) & mask];
+      const uint32_t wd = idx >> 6;
+      words[wd] |= uint64_t{1} << (idx & 63);
+      summary[wd >> 6] |= uint64_t{1} << (wd & 63);
+    }
+  }
+  void urun(int64_t iu0, int64_t iu1, int64_t iv, int64_t k0, int64_t k1) {
+    const uint32_t u0 = static_cast<uint32_t>(iu0) & mask, u1 = static_cast<uint32_t>(iu1) & mask;
+    const uint32_t bv = tv[static_cast<uint32_t>(iv) & mask];
+    for (int64_t k = k0; k <= k1; ++k) {
+      const uint32_t vw = bv | tw[static_cast<uint32_t>(k) & mask];
+      const uint32_t wbase = vw >> 6, lb = vw & 63;
+      for (uint32_t u = u0; u <= u1;) {
+        const uint32_t g1 = std::min(u1, u | 3u);
+        const uint32_t wd = (tu[u] >> 6) | wbase;
+        words[wd] |= umask[u & 3][g1 & 3] << lb;
+        summary[wd >> 6] |= uint64_t{1} << (wd & 63);
+        u = g1 + 1;
+      }
+    }
   }
 };
 
@@ -120,17 +161,24 @@ class Voxelizer {
           for (auto& p : g.v)
             for (double& c : p) c *= inv_c;  // exact: C is a power of two
           vox::prepare_scan(vox::make_core(g), static_cast<double>(NC_), s);
-          const int U = s.u, V = s.v, W = s.w;
-          uint32_t xyz[3];
-          const uint32_t ti = static_cast<uint32_t>(t);
-          vox::scan_triangle<false>(s, clip, [&](int64_t iu, int64_t iv, int64_t k0, int64_t k1) {
-            xyz[U] = static_cast<uint32_t>(iu);
-            xyz[V] = static_cast<uint32_t>(iv);
-            for (int64_t k = k0; k <= k1; ++k) {
-              xyz[W] = static_cast<uint32_t>(k);
-              out.push_back({morton_encode(xyz[0], xyz[1], xyz[2]), ti});
+          struct Binner {
+            std::vector<BinEntry>& out;
+            int U, V, W;
+            uint32_t ti;
+            void col(int64_t iu, int64_t iv, int64_t k0, int64_t k1) {
+              uint32_t xyz[3];
+              xyz[U] = static_cast<uint32_t>(iu);
+              xyz[V] = static_cast<uint32_t>(iv);
+              for (int64_t k = k0; k <= k1; ++k) {
+                xyz[W] = static_cast<uint32_t>(k);
+                out.push_back({morton_encode(xyz[0], xyz[1], xyz[2]), ti});
+              }
             }
-          });
+            void urun(int64_t iu0, int64_t iu1, int64_t iv, int64_t k0, int64_t k1) {
+              for (int64_t iu = iu0; iu <= iu1; ++iu) col(iu, iv, k0, k1);
+            }
+          } binner{out, s.u, s.v, s.w, static_cast<uint32_t>(t)};
+          vox::scan_triangle<false>(s, clip, binner);
         }
       }
     });
@@ -166,18 +214,8 @@ class Voxelizer {
     for (size_t i = ch.begin; i < ch.end; ++i) {
       const GridTriangle g3 = to_grid_space(soup_, bins_[i].tri, grid_);
       vox::prepare_scan(vox::make_core(g3), extent, s);
-      const uint32_t* tu = cw.tab[s.u];
-      const uint32_t* tv = cw.tab[s.v];
-      const uint32_t* tw = cw.tab[s.w];
-      vox::scan_triangle<true>(s, clip, [&](int64_t iu, int64_t iv, int64_t k0, int64_t k1) {
-        const uint32_t b = tu[static_cast<uint32_t>(iu) & mask] | tv[static_cast<uint32_t>(iv) & mask];
-        for (int64_t k = k0; k <= k1; ++k) {
-          const uint32_t idx = b | tw[static_cast<uint32_t>(k) & mask];
-          const uint32_t wd = idx >> 6;
-          words[wd] |= uint64_t{1} << (idx & 63);
-          summary[wd >> 6] |= uint64_t{1} << (wd & 63);
-        }
-      });
+      ChunkSetter set{words, summary, cw.tab[s.u], cw.tab[s.v], cw.tab[s.w], cw.umask[s.u], mask};
+      vox::scan_triangle<true>(s, clip, set);
     }
     const int shift = std::max(0, 3 * cbits_ - 6);
     const uint64_t code_base = ch.code << shift;

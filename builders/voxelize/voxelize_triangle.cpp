@@ -132,7 +132,10 @@ void prepare_scan(const TriCore& core, double extent, ScanSetup& s) {
     for (int a = 1; a < 3; ++a)
       if (ext[a] > ext[w]) w = a;
   }
-  const int u = (w + 1) % 3, v = (w + 2) % 3;
+  // u: the axis along rows; the one with the smaller normal component, so the plane's
+  // slope along rows is the smaller one and interior u-runs are long.
+  int u = (w + 1) % 3, v = (w + 2) % 3;
+  if (std::fabs(n[u]) > std::fabs(n[v])) std::swap(u, v);
   s.u = u, s.v = v, s.w = w;
 
   // The 13 axes, as the SAT forms them.

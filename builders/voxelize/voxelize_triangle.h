@@ -201,18 +201,24 @@ void scan_triangle(const ScanSetup& s, const ClipBox& clip, Run&& run) {
       const double base = s.V0w + s.beta * (cv - s.V0v) - s.alpha * s.V0u;
       const double lo_off = -s.Ro - 0.5, hi_off = s.Ro - 0.5, band = s.band;
       int64_t ru0 = ux0, rk0 = 0, rk1 = -1;
-      for (int64_t iu = ux0; iu <= ux1; ++iu) {
+      // alpha == 0: every column of the row has the same range; the first one stands for all.
+      const int64_t ux_eval = s.alpha == 0 ? ux0 : ux1;
+      for (int64_t iu = ux0; iu <= ux_eval; ++iu) {
         const double wc = base + s.alpha * (static_cast<double>(iu) + 0.5);
         const double lo = wc + lo_off, hi = wc + hi_off;
         const int64_t o0 = iceil(lo), o1 = ifloor(hi);
         int64_t c0 = std::max(o0, cw0), c1 = std::min(o1, cw1);
         if constexpr (kExact) {
           if (static_cast<double>(o0) - lo < band) {
-            if (o0 == c0 && o0 <= c1 && test(iu, iv, o0)) run.col(iu, iv, o0, o0);
+            if (o0 == c0 && o0 <= c1)
+              for (int64_t ju = iu; ju <= (s.alpha == 0 ? ux1 : iu); ++ju)
+                if (test(ju, iv, o0)) run.col(ju, iv, o0, o0);
             if (o0 == c0) ++c0;
           }
           if (hi - static_cast<double>(o1) < band && o1 >= c0) {
-            if (o1 == c1 && test(iu, iv, o1)) run.col(iu, iv, o1, o1);
+            if (o1 == c1)
+              for (int64_t ju = iu; ju <= (s.alpha == 0 ? ux1 : iu); ++ju)
+                if (test(ju, iv, o1)) run.col(ju, iv, o1, o1);
             if (o1 == c1) --c1;
           }
         }

@@ -1,3 +1,6 @@
+#include <bit>
+#include <cstring>
+
 #include "common/errors.h"
 #include "structures/decode.h"
 #include "structures/encode.h"
@@ -13,14 +16,14 @@ Structure encode_svo(const SvoStream& svo, const SvoCounts& counts, const Encode
   if (word_count > 0xFFFFFFFFull) throw LimitError("svo: more than 2^32 words");
   std::vector<uint32_t> words(word_count, 0);
   words[0] = uint32_t(L);
-  uint64_t j = 0;
+  // Bytes are packed little-endian into the words, as svo_layout.h reads them.
+  static_assert(std::endian::native == std::endian::little);
+  auto* bytes = reinterpret_cast<uint8_t*>(words.data() + 1 + L);
   for (uint64_t l = 0; l < L; ++l) {
     if (levels[l].size() > 0xFFFFFFFFull) throw LimitError("svo: a level has more than 2^32 nodes");
     words[1 + l] = uint32_t(levels[l].size());
-    for (uint8_t b : levels[l]) {
-      words[1 + L + j / 4] |= uint32_t(b) << (8 * (j % 4));
-      ++j;
-    }
+    std::memcpy(bytes, levels[l].data(), levels[l].size());
+    bytes += levels[l].size();
   }
   StructureInfo info;
   info.format = Format::kSvo;

@@ -356,6 +356,8 @@ TEST(MeshRead, UpperCaseExtensions) {
   TempDir dir;
   expect_square(ssv::read_mesh(write_file(dir / "SQUARE.PLY", ascii_ply_square())));
   EXPECT_EQ(ssv::read_mesh(write_file(dir / "A.OBJ", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n")).triangle_count(), 1u);
+  expect_square(ssv::read_mesh(write_file(dir / "SQUARE.OFF", off_square())));
+  expect_square(ssv::read_mesh(write_file(dir / "SQUARE.PLY.GZ", gzip(ascii_ply_square()))));
 }
 
 TEST(MeshRead, DegenerateTrianglesAreKeptAndCounted) {
@@ -463,6 +465,7 @@ TEST(MeshReadErrors, UnknownExtension) {
   expect_input_error(write_file(dir / "mesh.xyz", "v 0 0 0\n"), "unknown mesh format");
   expect_input_error(write_file(dir / "noext", "v 0 0 0\n"), "unknown mesh format");
   expect_input_error(write_file(dir / "mesh.txt.gz", gzip("v 0 0 0\n")), "unknown mesh format");
+  expect_input_error(write_file(dir / "mesh.gz", gzip("v 0 0 0\n")), "no file extension");
 }
 
 TEST(MeshReadErrors, CorruptAndTruncatedGzip) {
@@ -621,20 +624,32 @@ void truncation_sweep(const TempDir& dir, const std::string& name, const std::st
   EXPECT_EQ(undetected, 0u) << name;
 }
 
-TEST(MeshReadErrors, TruncationSweepBinaryAndCountedFormats) {
+TEST(MeshReadTruncationSweep, BinaryPly) {
   TempDir dir;
-  const std::string bply = binary_ply_square();
-  truncation_sweep(dir, "sweep_b.ply", bply, 0);
-  const std::string aply = ascii_ply_square();
-  truncation_sweep(dir, "sweep_a.ply", aply, 0);
+  truncation_sweep(dir, "sweep_b.ply", binary_ply_square(), 0);
+}
+TEST(MeshReadTruncationSweep, AsciiPly) {
+  TempDir dir;
+  truncation_sweep(dir, "sweep_a.ply", ascii_ply_square(), 0);
+}
+TEST(MeshReadTruncationSweep, Off) {
+  TempDir dir;
   truncation_sweep(dir, "sweep.off", off_square(), 0);
+}
+TEST(MeshReadTruncationSweep, BinaryStl) {
+  TempDir dir;
   truncation_sweep(dir, "sweep_b.stl", binary_stl(kStlTris), 0);
+}
+TEST(MeshReadTruncationSweep, AsciiStl) {
+  TempDir dir;
   truncation_sweep(dir, "sweep_a.stl", ascii_stl(kStlTris), 0);
-  const std::string gz = gzip(bply);
-  truncation_sweep(dir, "sweep.ply.gz", gz, 0);
+}
+TEST(MeshReadTruncationSweep, GzippedPly) {
+  TempDir dir;
+  truncation_sweep(dir, "sweep.ply.gz", gzip(binary_ply_square()), 0);
 }
 
-TEST(MeshReadErrors, TruncationSweepObjDocumentsWhatIsUndetectable) {
+TEST(MeshReadTruncationSweep, ObjDocumentsWhatIsUndetectable) {
   // OBJ has no counts: a cut exactly at a line end is a valid smaller mesh. Everything else
   // must fail or read as the full file or as the file up to the previous line end.
   TempDir dir;
