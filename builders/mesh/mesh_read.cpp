@@ -486,30 +486,60 @@ StlKind check_stl(const std::string& data, const std::string& where) {
                   std::to_string(data.size()) + " bytes");
 }
 
-// PLY: OpenMesh's header parser loops forever when the data ends before "end_header" (it
-// re-reads a failed keyword), and indexes an empty element list for a "property" line that
-// comes before any "element" line. Check the header's shape before OpenMesh sees it.
+// PLY: OpenMesh's header parser only stops at an "end_header" token and checks nothing
+// but badbit, so any failed extraction (data ending before "end_header", a non-numeric
+// element count or format version, a property line short of tokens that makes it read on
+// into the body) makes it loop forever; it also indexes an empty element list for a
+// "property" line before any "element" line. Check the header's shape before OpenMesh
+// sees it.
+bool all_digits(std::string_view s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
 void check_ply_header(const std::string& data, const std::string& where) {
   size_t pos = 0;
+  int line_no = 0;
   bool have_element = false;
-  bool first = true;
   while (pos < data.size()) {
-    size_t nl = data.find('\n', pos);
+    const size_t nl = data.find('\n', pos);
     if (nl == std::string::npos) break;
     const auto t = tokens(std::string_view(data).substr(pos, nl - pos));
     pos = nl + 1;
-    if (first) {
+    ++line_no;
+    const std::string bad = "corrupt PLY header (line " + std::to_string(line_no) + "): ";
+    if (line_no == 1) {
       if (t.size() != 1 || (t[0] != "ply" && t[0] != "PLY")) fail(where, "not a PLY file: the first line is not 'ply'");
-      first = false;
+      continue;
+    }
+    if (line_no == 2) {
+      char* e = nullptr;
+      const std::string version = t.size() == 3 ? std::string(t[2]) : std::string();
+      if (t.size() != 3 || t[0] != "format" || version.empty() || (std::strtod(version.c_str(), &e), *e != '\0'))
+        fail(where, bad + "expected 'format <ascii|binary_little_endian|binary_big_endian> <version>'");
       continue;
     }
     if (t.empty()) continue;
-    if (t[0] == "end_header") return;
-    if (t[0] == "element") have_element = true;
-    if (t[0] == "property" && !have_element)
-      fail(where, "corrupt PLY header: a 'property' line comes before any 'element' line");
+    if (t[0] == "end_header") {
+      if (t.size() != 1) fail(where, bad + "text after 'end_header'");
+      return;
+    }
+    if (t[0] == "comment") continue;
+    if (t[0] == "element") {
+      if (t.size() != 3 || !all_digits(t[2]) || t[2].size() > 10 || std::stoull(std::string(t[2])) > 0xffffffffull)
+        fail(where, bad + "expected 'element <name> <count>'");
+      have_element = true;
+    } else if (t[0] == "property") {
+      if (!have_element) fail(where, bad + "a 'property' line comes before any 'element' line");
+      if (t.size() != (t.size() > 1 && t[1] == "list" ? 5u : 3u))
+        fail(where, bad + "expected 'property <type> <name>' or 'property list <count type> <type> <name>'");
+    } else {
+      // OpenMesh would read this line token by token as keywords; only plain words are safe.
+      for (const auto& w : t)
+        if (w == "element" || w == "property" || w == "end_header" || w == "comment")
+          fail(where, bad + "unsupported header line");
+    }
   }
-  if (first) fail(where, "not a PLY file: the first line is not 'ply'");
+  if (line_no == 0) fail(where, "not a PLY file: the first line is not 'ply'");
   fail(where, "truncated or corrupt PLY file: the header has no 'end_header' line");
 }
 

@@ -489,6 +489,15 @@ TEST(MeshReadErrors, ParseFailures) {
   expect_input_error(write_file(dir / "noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"), "end_header");
   expect_input_error(write_file(dir / "propfirst.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n"),
                      "before any 'element'");
+  // Each of these makes OpenMesh's PLY header parser loop forever; they must fail instead.
+  const std::string tail = "property float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n";
+  expect_input_error(write_file(dir / "badcount.ply", "ply\nformat ascii 1.0\nelement vertex abc\n" + tail),
+                     "corrupt PLY header (line 3)");
+  expect_input_error(write_file(dir / "noversion.ply", "ply\nformat ascii\nelement vertex 1\n" + tail),
+                     "corrupt PLY header (line 2)");
+  expect_input_error(write_file(dir / "shortprop.ply",
+                                "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float\nend_header\n"),
+                     "corrupt PLY header (line 4)");
   expect_input_error(write_file(dir / "notoff.off", "this is not an OFF file\n1 2 3\n"), "not an OFF file");
   expect_input_error(write_file(dir / "4off.off", "4OFF\n1 1 0\n0 0 0 0\n3 0 0 0\n"), "not an OFF file");
   expect_input_error(write_file(dir / "nocounts.off", "OFF\n"), "counts");
@@ -757,6 +766,8 @@ struct Shipped {
   uint64_t vertices, triangles;
   const char* sha256;  // of the file as stored (PROVENANCE.md)
 };
+
+void PrintTo(const Shipped& m, std::ostream* os) { *os << m.file; }
 
 class ShippedMesh : public ::testing::TestWithParam<Shipped> {};
 
