@@ -25,6 +25,8 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(libzip CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# Headless GL 4.5 for the ray tracer: GLVND's libOpenGL (every 4.5 core entry point) + libEGL.
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 
 # Git revision baked into every result record, refreshed at each build.
 set(SSVDAG_VERSION_CPP ${CMAKE_BINARY_DIR}/generated/ssvdag_version.cpp)
@@ -44,7 +46,7 @@ add_dependencies(ssvdag_core ssvdag_version)
 target_include_directories(ssvdag_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_options(ssvdag_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(ssvdag_core PUBLIC Threads::Threads glm::glm nlohmann_json::nlohmann_json
-  OpenMeshCore ZLIB::ZLIB libzip::zip OpenSSL::Crypto)
+  OpenMeshCore ZLIB::ZLIB libzip::zip OpenSSL::Crypto OpenGL::OpenGL OpenGL::EGL)
 # OpenMesh's headers trip -Wextra; keep them as system headers.
 get_target_property(_om_inc OpenMeshCore INTERFACE_INCLUDE_DIRECTORIES)
 if(_om_inc)

@@ -12,6 +12,9 @@ pkgs=(
   zipcmp zipmerge ziptool
   # Checks that the layout headers compile as GLSL.
   glslang-tools
+  # Headless OpenGL 4.5 through EGL (GLVND libEGL/libOpenGL + headers); Mesa's EGL and
+  # llvmpipe, so GL works with no GPU and no X (the NVIDIA driver brings its own EGL).
+  libegl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
 )
 missing=()
 for p in "${pkgs[@]}"; do

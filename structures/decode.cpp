@@ -6,35 +6,11 @@
 
 #include "builders/reduce/symmetry.h"
 #include "common/errors.h"
-#include "structures/esvdag/esvdag_layout.h"
-#include "structures/ssvdag/ssvdag_layout.h"
-#include "structures/svdag/svdag_layout.h"
+#include "structures/format_traits.h"
 #include "structures/svo/svo_layout.h"
-#include "structures/ussvdag/ussvdag_layout.h"
 
 namespace ssv {
 namespace {
-
-// The format interface the generic walkers call, one thin adapter per layout header.
-#define SSV_FORMAT_TRAITS(Name, prefix)                                                              \
-  struct Name {                                                                                      \
-    static ssv_uint root(ssv_buf_t b) { return prefix##_root(b); }                                   \
-    static ssv_uint root_tag(ssv_buf_t b) { return prefix##_root_tag(b); }                           \
-    static ssv_uint child_mask(ssv_buf_t b, ssv_uint l, ssv_uint n) { return prefix##_child_mask(b, l, n); } \
-    static ssv_uint child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s, ssv_uint& t) {             \
-      return prefix##_child(b, l, n, s, t);                                                          \
-    }                                                                                                \
-    static uint64_t leaf(ssv_buf_t b, ssv_uint n) {                                                  \
-      ssv_uint lo, hi;                                                                               \
-      prefix##_leaf(b, n, lo, hi);                                                                   \
-      return uint64_t(lo) | uint64_t(hi) << 32;                                                      \
-    }                                                                                                \
-  };
-SSV_FORMAT_TRAITS(SvdagFormat, svdag)
-SSV_FORMAT_TRAITS(UssvdagFormat, ussvdag)
-SSV_FORMAT_TRAITS(EsvdagFormat, esvdag)
-SSV_FORMAT_TRAITS(SsvdagFormat, ssvdag)
-#undef SSV_FORMAT_TRAITS
 
 [[noreturn]] void bad(const Structure& s, const std::string& what) {
   throw FormatError(std::string(format_name(s.info().format)) + " structure: " + what);
@@ -66,7 +42,7 @@ void decode_dag(const Structure& s, const BrickSink& sink) {
   const int leaf = s.info().levels - 2;
   BrickBatcher out(sink);
   if (leaf == 0) {
-    out.emit(0, sym::reflect64(F::leaf(b, F::root(b)), F::root_tag(b)));
+    out.emit(0, sym::reflect64(F::leaf64(b, F::root(b)), F::root_tag(b)));
     out.flush();
     return;
   }
@@ -94,7 +70,7 @@ void decode_dag(const Structure& s, const BrickSink& sink) {
     const unsigned state = f.state ^ tag;
     const uint64_t prefix = f.prefix << 3 | a;
     if (int(level) + 1 == leaf)
-      out.emit(prefix, sym::reflect64(F::leaf(b, child), state));
+      out.emit(prefix, sym::reflect64(F::leaf64(b, child), state));
     else
       stack.push_back({child, F::child_mask(b, level + 1, child), state, 0, prefix});
   }

@@ -17,7 +17,9 @@
 //   reader's path, the PLY / OFF header options), so reads are serialized by a mutex.
 //   While OpenMesh runs, its omerr()/omlog() output is captured instead of going to
 //   stderr: on failure it is appended to the error message, on success it is dropped
-//   (e.g. the OBJ reader's "Material file 'x.mtl' not found!" warning).
+//   (e.g. the OBJ reader's "Material file 'x.mtl' not found!" warning). A few messages
+//   that OpenMesh writes straight to std::cerr (PLY "Unsupported entry type", OFF "Error in
+//   file format") cannot be captured.
 //
 // What OpenMesh 9.0 does with damaged files (checked by reading its sources and by the
 // tests in tests/builders/mesh/mesh_read_test.cpp) and what this file adds:
@@ -76,9 +78,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <mutex>
+#include <ostream>
 #include <sstream>
 #include <string>
+#include <streambuf>
 #include <string_view>
 #include <system_error>
 #include <vector>
@@ -503,10 +508,14 @@ void check_ply_header(const std::string& data, const std::string& where) {
   while (pos < data.size()) {
     const size_t nl = data.find('\n', pos);
     if (nl == std::string::npos) break;
-    const auto t = tokens(std::string_view(data).substr(pos, nl - pos));
+    const std::string_view line = std::string_view(data).substr(pos, nl - pos);
+    const auto t = tokens(line);
     pos = nl + 1;
     ++line_no;
     const std::string bad = "corrupt PLY header (line " + std::to_string(line_no) + "): ";
+    for (char c : line)
+      if (static_cast<unsigned char>(c) < 0x20 ? !is_blank(c) : static_cast<unsigned char>(c) > 0x7e)
+        fail(where, bad + "non-text byte in the header");
     if (line_no == 1) {
       if (t.size() != 1 || (t[0] != "ply" && t[0] != "PLY")) fail(where, "not a PLY file: the first line is not 'ply'");
       continue;
@@ -514,7 +523,8 @@ void check_ply_header(const std::string& data, const std::string& where) {
     if (line_no == 2) {
       char* e = nullptr;
       const std::string version = t.size() == 3 ? std::string(t[2]) : std::string();
-      if (t.size() != 3 || t[0] != "format" || version.empty() || (std::strtod(version.c_str(), &e), *e != '\0'))
+      if (t.size() != 3 || t[0] != "format" || version.empty() ||
+          (std::strtod(version.c_str(), &e), e != version.c_str() + version.size()))
         fail(where, bad + "expected 'format <ascii|binary_little_endian|binary_big_endian> <version>'");
       continue;
     }
@@ -602,36 +612,93 @@ std::mutex& openmesh_mutex() {
   return m;
 }
 
-struct CaptureOmStreams {
-  std::ostringstream text;
-  bool err_cerr, log_cerr, log_cout, log_clog;
-  CaptureOmStreams() {
-    err_cerr = omerr().disconnect(std::cerr);
-    log_cerr = omlog().disconnect(std::cerr);
-    log_cout = omlog().disconnect(std::cout);
-    log_clog = omlog().disconnect(std::clog);
-    omerr().connect(text);
-    omlog().connect(text);
+// OpenMesh's omerr()/omlog() multiplex to registered targets (std::cerr / std::clog by
+// default). Connecting and disconnecting targets per read would leak (mostream's
+// disconnect() does not free its target wrapper), so one forwarding target per stream is
+// installed once in place of the default one: it writes to the original target, except
+// while a read is running, when it appends to that read's capture buffer.
+class ForwardBuf : public std::streambuf {
+ public:
+  explicit ForwardBuf(std::ostream* fallback) : fallback_(fallback) {}
+  std::string* capture = nullptr;  // set only under openmesh_mutex()
+
+ protected:
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    if (capture) capture->append(s, size_t(n));
+    else if (fallback_) fallback_->write(s, n);
+    return n;
+  }
+  int_type overflow(int_type c) override {
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      const char ch = traits_type::to_char_type(c);
+      xsputn(&ch, 1);
+    }
+    return traits_type::not_eof(c);
+  }
+  int sync() override {
+    if (!capture && fallback_) fallback_->flush();
+    return 0;
+  }
+
+ private:
+  std::ostream* fallback_;
+};
+
+struct OmForwarders {
+  ForwardBuf err_buf, log_buf;
+  std::ostream err, log;
+  OmForwarders(std::ostream* err_fallback, std::ostream* log_fallback)
+      : err_buf(err_fallback), log_buf(log_fallback), err(&err_buf), log(&log_buf) {}
+};
+
+OmForwarders& om_forwarders() {
+  // Leaked on purpose: OpenMesh's streams keep pointing at it until the process ends.
+  static OmForwarders* f = [] {
+    std::ostream* err_fallback = omerr().disconnect(std::cerr) ? &std::cerr : nullptr;
+    std::ostream* log_fallback = nullptr;
+    for (std::ostream* o : {&std::clog, &std::cerr, &std::cout})
+      if (!log_fallback && omlog().disconnect(*o)) log_fallback = o;
+    auto* fw = new OmForwarders(err_fallback, log_fallback);
+    omerr().connect(fw->err);
+    omlog().connect(fw->log);
+    return fw;
+  }();
+  return *f;
+}
+
+// Routes OpenMesh's messages into a string for the lifetime of the object. Hold
+// openmesh_mutex() while it exists.
+class CaptureOmStreams {
+ public:
+  CaptureOmStreams() : fw_(om_forwarders()) {
+    omerr().flush();
+    omlog().flush();
+    fw_.err_buf.capture = &text_;
+    fw_.log_buf.capture = &text_;
   }
   ~CaptureOmStreams() {
     omerr().flush();
     omlog().flush();
-    omerr().disconnect(text);
-    omlog().disconnect(text);
-    if (err_cerr) omerr().connect(std::cerr);
-    if (log_cerr) omlog().connect(std::cerr);
-    if (log_cout) omlog().connect(std::cout);
-    if (log_clog) omlog().connect(std::clog);
+    fw_.err_buf.capture = nullptr;
+    fw_.log_buf.capture = nullptr;
   }
+  CaptureOmStreams(const CaptureOmStreams&) = delete;
+  CaptureOmStreams& operator=(const CaptureOmStreams&) = delete;
+
+  // What OpenMesh said so far, on one line.
   std::string message() {
     omerr().flush();
     omlog().flush();
-    std::string s = text.str();
+    std::string s = text_;
     while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
     for (char& c : s)
       if (c == '\n') c = ';';
     return s;
   }
+
+ private:
+  OmForwarders& fw_;
+  std::string text_;
 };
 
 std::string upper(std::string s) {

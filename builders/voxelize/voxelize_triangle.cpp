@@ -92,6 +92,13 @@ namespace {
 
 constexpr double kU = 0x1p-53;  // unit roundoff
 
+// A constraint a.c in [L, H], in the scan's (u, v, w) frame: outer (candidate) bounds
+// Lo/Ho, inner (certain) bounds Li/Hi, interior (square inside the slab) bounds Lx/Hx.
+struct Con {
+  double au, av, aw;
+  double Lo, Ho, Li, Hi, Lx, Hx;
+};
+
 struct Axis {
   double a[3];
   bool edge_w;  // an edge x (scan w) axis: bounds the projected triangle
@@ -181,7 +188,10 @@ void prepare_scan(const TriCore& core, double extent, ScanSetup& s) {
     c.Lo = lo - r - tau, c.Ho = hi + r + tau;
     c.Li = lo - r + tau, c.Hi = hi + r - tau;
     c.Lx = lo + r + tau, c.Hx = hi - r - tau;
-    if (c.aw != 0) {
+    if (c.aw != 0 && c.au == 0 && c.av == 0 && ai != w) {
+      // Parallel to w: in exact arithmetic the same slab as box-w (c_w within the
+      // triangle's w range +- 1/2), with the same margin tau/|a_w| = Tm. Redundant.
+    } else if (c.aw != 0) {
       const double inv = 1.0 / c.aw;
       s.w_au[nw] = c.au, s.w_av[nw] = c.av, s.w_inv[nw] = inv;
       if (c.aw > 0) {
@@ -214,6 +224,20 @@ void prepare_scan(const TriCore& core, double extent, ScanSetup& s) {
       }
     }
   }
+  // Order: constraints varying along rows (a_u != 0) first; the rest are folded per row.
+  s.nw = nw;
+  s.nwc = 0;
+  for (int k = 0; k < nw; ++k)
+    if (s.w_au[k] != 0) {
+      std::swap(s.w_au[k], s.w_au[s.nwc]);
+      std::swap(s.w_av[k], s.w_av[s.nwc]);
+      std::swap(s.w_inv[k], s.w_inv[s.nwc]);
+      std::swap(s.w_loO[k], s.w_loO[s.nwc]);
+      std::swap(s.w_hiO[k], s.w_hiO[s.nwc]);
+      std::swap(s.w_loI[k], s.w_loI[s.nwc]);
+      std::swap(s.w_hiI[k], s.w_hiI[s.nwc]);
+      ++s.nwc;
+    }
   for (; nw < 8; ++nw) {
     s.w_au[nw] = 0, s.w_av[nw] = 0, s.w_inv[nw] = 1;
     s.w_loO[nw] = s.w_loI[nw] = -1e300;
@@ -222,6 +246,7 @@ void prepare_scan(const TriCore& core, double extent, ScanSetup& s) {
 
   // Interior plane shortcut, with its error bound F (in w units).
   s.interior = false;
+  s.planar_w = false;
   if (!interior_ok || n[w] == 0) return;
   const auto& e0 = core.e[0];
   const auto& e1 = core.e[1];
@@ -246,6 +271,12 @@ void prepare_scan(const TriCore& core, double extent, ScanSetup& s) {
   s.interior = true;
   s.alpha = alpha, s.beta = beta;
   s.V0u = V[0][u], s.V0v = V[0][v], s.V0w = V[0][w];
+  // planar_w: the SAT's w-parallel axes decide like box-w (an exact power-of-two scaling
+  // and monotone rounding); the guard keeps their products clear of underflow.
+  s.planar_w = V[0][w] == V[1][w] && V[1][w] == V[2][w] && nw_abs >= 0x1p-800;
+  for (int k = 0; k < 3; ++k)
+    for (int a : {u, v})
+      if (core.e[k][a] != 0 && std::fabs(core.e[k][a]) < 0x1p-800) s.planar_w = false;
   s.Ro = R + F;
   s.band = 4 * F;
 }

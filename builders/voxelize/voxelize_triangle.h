@@ -18,6 +18,10 @@
 // axis passes with margin delta*|a|_1 > E_k. The plane's own rounding (alpha, beta from
 // the computed normal) is bounded per triangle; ill-conditioned triangles (slivers) skip
 // this shortcut and use the general per-column constraint intersection everywhere.
+// Two exact simplifications: an axis parallel to w gives the very slab of the box-w axis
+// (dropped); for a triangle with all three w coordinates equal, a doubtful voxel of an
+// interior column is decided by the box-w test alone, once per row (see resolve()).
+// The error bounds, and so the exactness, hold while coordinates stay far below 2^50.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -37,13 +41,6 @@ TriCore make_core(const GridTriangle& t);
 // The SAT of `t` against the closed cube [x,x+1]x[y,y+1]x[z,z+1].
 bool sat_overlaps(const TriCore& t, int64_t x, int64_t y, int64_t z);
 
-// A constraint a.c in [L, H], in the scan's (u, v, w) frame: outer (candidate) bounds
-// Lo/Ho, inner (certain) bounds Li/Hi, interior (square inside the slab) bounds Lx/Hx.
-struct Con {
-  double au, av, aw;
-  double Lo, Ho, Li, Hi, Lx, Hx;
-};
-
 // Per-triangle scan data. `extent` is the lattice size (all clip boxes lie in
 // [0, extent)^3); it only enters the error bounds.
 struct ScanSetup {
@@ -60,12 +57,14 @@ struct ScanSetup {
   double xcol_inv[3], xcol_av[3], xcol_L[3], xcol_H[3];
   // W constraints (a_w != 0), padded to 8 with vacuous ones; numerators pre-ordered so
   // that lower = (lo - t) * inv, upper = (hi - t) * inv with t = au*cu + av*cv.
+  int nw = 0, nwc = 0;  // all; those with a_u != 0 (the first nwc)
   double w_au[8], w_av[8], w_inv[8], w_loO[8], w_hiO[8], w_loI[8], w_hiI[8];
   // Interior plane shortcut: w(c) = V0w + alpha (cu - V0u) + beta (cv - V0v).
   bool interior = false;
   // Ro: candidate half-range; a voxel within `band` of the candidate range's ends is
   // doubtful (band = 4F is twice the proven certain margin 2F).
   double alpha = 0, beta = 0, V0u = 0, V0v = 0, V0w = 0, Ro = 0, band = 0;
+  bool planar_w = false;  // interior and V[0][w] == V[1][w] == V[2][w] exactly
 };
 
 void prepare_scan(const TriCore& core, double extent, ScanSetup& s);
@@ -175,21 +174,37 @@ void scan_triangle(const ScanSetup& s, const ClipBox& clip, Run&& run) {
       if (ux0 > ux1) ux0 = uo1 + 1, ux1 = uo1;
     }
     for (int k = 0; k < 8; ++k) tv[k] = s.w_av[k] * cv;
+    // W constraints constant along the row (a_u == 0), folded once.
+    double rlo = -1e300, rhi = 1e300, rli = -1e300, rhii = 1e300;
+    for (int k = s.nwc; k < s.nw; ++k) {
+      const double t = tv[k];
+      rlo = std::max(rlo, (s.w_loO[k] - t) * s.w_inv[k]);
+      rhi = std::min(rhi, (s.w_hiO[k] - t) * s.w_inv[k]);
+      rli = std::max(rli, (s.w_loI[k] - t) * s.w_inv[k]);
+      rhii = std::min(rhii, (s.w_hiI[k] - t) * s.w_inv[k]);
+    }
     auto general = [&](int64_t iu) {
       const double cu = static_cast<double>(iu) + 0.5;
-      double lo = -1e300, hi = 1e300, li = -1e300, hii = 1e300;
-      for (int k = 0; k < 8; ++k) {
-        const double t = s.w_au[k] * cu + tv[k];
-        lo = std::max(lo, (s.w_loO[k] - t) * s.w_inv[k]);
-        hi = std::min(hi, (s.w_hiO[k] - t) * s.w_inv[k]);
-        if constexpr (kExact) {
+      const bool cert = kExact && iu >= ui0 && iu <= ui1;
+      double lo = rlo, hi = rhi, li = rli, hii = rhii;
+      if (cert) {
+        for (int k = 0; k < s.nwc; ++k) {
+          const double t = s.w_au[k] * cu + tv[k];
+          lo = std::max(lo, (s.w_loO[k] - t) * s.w_inv[k]);
+          hi = std::min(hi, (s.w_hiO[k] - t) * s.w_inv[k]);
           li = std::max(li, (s.w_loI[k] - t) * s.w_inv[k]);
           hii = std::min(hii, (s.w_hiI[k] - t) * s.w_inv[k]);
+        }
+      } else {
+        for (int k = 0; k < s.nwc; ++k) {
+          const double t = s.w_au[k] * cu + tv[k];
+          lo = std::max(lo, (s.w_loO[k] - t) * s.w_inv[k]);
+          hi = std::min(hi, (s.w_hiO[k] - t) * s.w_inv[k]);
         }
       }
       int64_t o0, o1, i0 = 1, i1 = 0;
       centre_range(lo, hi, cw0, cw1, o0, o1);
-      const bool cert = kExact && iu >= ui0 && iu <= ui1;
+      if (o0 > o1) return;
       if (cert) centre_range(li, hii, cw0, cw1, i0, i1);
       emit(iu, iv, o0, o1, i0, i1, cert);
     };
@@ -209,16 +224,26 @@ void scan_triangle(const ScanSetup& s, const ClipBox& clip, Run&& run) {
         const int64_t o0 = iceil(lo), o1 = ifloor(hi);
         int64_t c0 = std::max(o0, cw0), c1 = std::min(o1, cw1);
         if constexpr (kExact) {
+          // A doubtful voxel k of column iu (of all columns iu..ux1 when alpha == 0).
+          auto resolve = [&](int64_t k) {
+            const int64_t last = s.alpha == 0 ? ux1 : iu;
+            if (s.planar_w) {
+              // All V_w equal: in an interior column the SAT reduces to the box-w axis
+              // (the normal and the edge x u, edge x v axes are parallel to w and decide
+              // the same; the in-plane axes pass by the interior margin).
+              const double q = s.core.V[0][W] - (static_cast<double>(k) + 0.5);
+              if (!(q > 0.5 || q < -0.5)) run.urun(iu, last, iv, k, k);
+              return;
+            }
+            for (int64_t ju = iu; ju <= last; ++ju)
+              if (test(ju, iv, k)) run.col(ju, iv, k, k);
+          };
           if (static_cast<double>(o0) - lo < band) {
-            if (o0 == c0 && o0 <= c1)
-              for (int64_t ju = iu; ju <= (s.alpha == 0 ? ux1 : iu); ++ju)
-                if (test(ju, iv, o0)) run.col(ju, iv, o0, o0);
+            if (o0 == c0 && o0 <= c1) resolve(o0);
             if (o0 == c0) ++c0;
           }
           if (hi - static_cast<double>(o1) < band && o1 >= c0) {
-            if (o1 == c1)
-              for (int64_t ju = iu; ju <= (s.alpha == 0 ? ux1 : iu); ++ju)
-                if (test(ju, iv, o1)) run.col(ju, iv, o1, o1);
+            if (o1 == c1) resolve(o1);
             if (o1 == c1) --c1;
           }
         }

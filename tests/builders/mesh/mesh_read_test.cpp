@@ -518,6 +518,8 @@ TEST(MeshReadErrors, TruncatedBinaryPly) {
   TempDir dir;
   const std::string full = binary_ply_square();
   expect_input_error(write_file(dir / "cut_faces.ply", full.substr(0, full.size() - 3)), "truncated");
+  // OpenMesh's own message is captured into the error.
+  expect_input_error(write_file(dir / "cut_faces2.ply", full.substr(0, full.size() - 3)), "Unexpected end of file");
   expect_input_error(write_file(dir / "cut_verts.ply", full.substr(0, full.find("end_header\n") + 11 + 30)), "truncated");
   expect_input_error(write_file(dir / "header_only.ply", full.substr(0, full.find("end_header\n") + 11)), "truncated");
 }

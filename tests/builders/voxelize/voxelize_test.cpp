@@ -185,9 +185,9 @@ std::vector<Tri> random_triangles(std::mt19937& rng, int count, double N, double
 TEST(Voxelize, RandomTriangles) {
   for (int levels = 5; levels <= 7; ++levels) {
     const double N = static_cast<double>(1 << levels);
-    for (uint32_t seed = 1; seed <= 6; ++seed) {
+    for (uint32_t seed = 1; seed <= 16; ++seed) {
       std::mt19937 rng(seed * 7919 + levels);
-      const auto tris = random_triangles(rng, 60, N, levels == 7 ? 12.0 : 20.0);
+      const auto tris = random_triangles(rng, 80, N, levels == 7 ? 12.0 : 20.0);
       SCOPED_TRACE(testing::Message() << "levels " << levels << " seed " << seed);
       expect_matches_reference(soup_of(tris), identity_grid(levels), 1 + static_cast<int>(seed % 3));
     }
@@ -262,6 +262,61 @@ TEST(Voxelize, NearLatticeRounding) {
     SCOPED_TRACE(testing::Message() << "offset " << d);
     expect_matches_reference(soup, g, 2);
   }
+}
+
+TEST(Voxelize, RandomNearLattice) {
+  // Random triangles with vertices on the quarter lattice, pushed off it by tiny origin
+  // offsets: many voxels sit within rounding distance of a triangle's face, edge or plane.
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    std::mt19937 rng(seed + 500);
+    std::vector<Tri> tris;
+    for (int i = 0; i < 60; ++i) {
+      Tri t;
+      const int kind = i % 3;
+      const float z = std::round(rnd(rng, 2, 30));
+      for (auto& p : t)
+        for (int a = 0; a < 3; ++a) p[a] = std::round(rnd(rng, 1, 31) * 4) / 4;
+      if (kind == 1)  // in a lattice plane
+        for (auto& p : t) p[i % 3 == 1 ? (seed % 3) : 2] = z;
+      if (kind == 2)  // a plane x + y + z = k through lattice corners
+        for (auto& p : t) p[2] = z + 10 - p[0] * 0.5f - p[1] * 0.25f;
+      tris.push_back(t);
+    }
+    const TriangleSoup soup = soup_of(tris);
+    const double d = std::pow(10.0, -std::uniform_real_distribution<double>(11, 16)(rng));
+    GridSpec g = identity_grid(5);
+    g.origin = {seed % 2 ? d : -d, seed % 3 ? -d : d, 0.5 * d};
+    SCOPED_TRACE(testing::Message() << "seed " << seed << " offset " << d);
+    expect_matches_reference(soup, g, 1 + static_cast<int>(seed % 2));
+  }
+}
+
+TEST(Voxelize, LargeLatticePlanes) {
+  // Big triangles exactly on lattice planes (the faces of a grid-aligned box): every voxel
+  // of such a triangle touches it with zero margin on both sides.
+  const float N = 128;
+  std::vector<Tri> tris;
+  tris.push_back({{{0, 0, 64}, {N, 0, 64}, {N, N, 64}}});
+  tris.push_back({{{0, 0, 64}, {N, N, 64}, {0, N, 64}}});
+  tris.push_back({{{0, 3, 0}, {N, 5, 0}, {7, N, 0}}});          // on the grid's min face
+  tris.push_back({{{N, 0, 0}, {N, N, 9}, {N, 11, N}}});         // on the grid's max face
+  tris.push_back({{{1.5f, 32, 2}, {100.25f, 32, 17}, {40, 32, 120.75f}}});
+  tris.push_back({{{20, 20, 96.5f}, {90, 30, 96.5f}, {50, 110, 96.5f}}});  // on voxel centres
+  std::mt19937 rng(77);
+  for (int i = 0; i < 20; ++i) {
+    Tri t;
+    const int a = i % 3;
+    const float c = std::round(rnd(rng, 0, N));
+    for (auto& p : t) {
+      for (int b = 0; b < 3; ++b) p[b] = rnd(rng, 0, N);
+      p[a] = c;
+    }
+    tris.push_back(t);
+  }
+  expect_matches_reference(soup_of(tris), identity_grid(7), 2);
+  GridSpec g = identity_grid(7);
+  g.origin = {1e-13, -2e-14, 5e-15};
+  expect_matches_reference(soup_of(tris), g, 1);
 }
 
 TEST(Voxelize, ThroughVoxelCorners) {
@@ -351,15 +406,18 @@ TEST(Voxelize, OutsideAndTinyGrids) {
 }
 
 TEST(Voxelize, IdenticalForThreadCounts) {
+  // Level 9: 8^3 chunks, several hundred of them non-empty, more than the pipeline's window.
   std::mt19937 rng(2024);
-  auto tris = random_triangles(rng, 400, 256, 30);
-  tris.push_back({{{0, 0, 256}, {256, 0, 0}, {0, 256, 0}}});
+  auto tris = random_triangles(rng, 1500, 512, 30);
+  tris.push_back({{{0, 0, 512}, {512, 0, 0}, {0, 512, 0}}});
+  tris.push_back({{{0, 0, 0}, {512, 512, 0}, {512, 0, 512}}});
+  tris.push_back({{{0, 0, 0}, {0, 512, 512}, {512, 512, 512}}});
   const TriangleSoup soup = soup_of(tris);
-  const GridSpec grid = identity_grid(8);
+  const GridSpec grid = identity_grid(9);
   const VoxRun base = run_voxelize(soup, grid, 1);
   EXPECT_TRUE(base.ordered);
   EXPECT_TRUE(base.nonzero);
-  EXPECT_GT(base.stats.chunks, 8u);
+  EXPECT_GT(base.stats.chunks, 200u);
   for (int threads : {2, 3, 7}) {
     const VoxRun r = run_voxelize(soup, grid, threads);
     EXPECT_TRUE(r.ordered);
@@ -370,14 +428,22 @@ TEST(Voxelize, IdenticalForThreadCounts) {
     EXPECT_EQ(r.stats.chunks, base.stats.chunks);
     EXPECT_EQ(r.stats.bin_entries, base.stats.bin_entries);
   }
+  // A slow, irregular sink: the workers run ahead until the window is full and wait.
+  std::vector<Brick> slow;
+  uint64_t spin = 0;
+  voxelize(soup, grid, 3, [&](std::span<const Brick> bs) {
+    for (uint64_t i = 0; i < (bs.size() % 7) * 20000; ++i) spin = spin * 31 + i;
+    slow.insert(slow.end(), bs.begin(), bs.end());
+  });
+  EXPECT_EQ(slow, base.bricks) << spin;
 }
 
 TEST(Voxelize, SinkExceptionPropagates) {
   std::mt19937 rng(5);
-  const TriangleSoup soup = soup_of(random_triangles(rng, 200, 256, 40));
-  for (int threads : {1, 3}) {
+  const TriangleSoup soup = soup_of(random_triangles(rng, 1000, 512, 40));
+  for (int threads : {1, 2, 3, 7}) {
     int calls = 0;
-    EXPECT_THROW(voxelize(soup, identity_grid(8), threads,
+    EXPECT_THROW(voxelize(soup, identity_grid(9), threads,
                           [&](std::span<const Brick>) {
                             if (++calls == 3) throw std::runtime_error("stop");
                           }),

@@ -1,0 +1,186 @@
+/* One ray traversal for every traversable format, valid C++ and GLSL 4.50.
+
+   A hierarchical DDA over the octree with a full path stack: the ray walks the voxel
+   cells it crosses in order, but whenever the cell lies in an empty node it jumps to the
+   node's exit in one step. Every plane crossing time is computed by one expression,
+   t = (p - o) * inv_d, with correctly rounded float operations only (SSV_PRECISE stops
+   GLSL contracting them), so the C++ and GLSL tracers and the flat reference DDA in the
+   tests take identical decisions, bit for bit. Crossings with equal t on several axes
+   happen together (no axis bias).
+
+   The traversal only calls the format interface, bound by the includer:
+     FMT_ROOT(buf), FMT_ROOT_TAG(buf), FMT_CHILD_MASK(buf, level, node),
+     FMT_CHILD(buf, level, node, slot, tag), FMT_LEAF(buf, node, lo, hi)
+   the shims SSV_PRECISE and SSV_INF, and SSV_TFUNC, the qualifier of its functions (static inside the C++ template that
+   includes it, empty in GLSL). Rays with negative direction components are mirrored into
+   the positive octant, and the mirror is applied as a reflection of the root (the same
+   mechanism as the SSVDAG tags), so the walk itself only ever moves forward. */
+
+#include "raytrace/shaders/trace_types.h"
+
+SSV_TFUNC float ssv_tplane(float p, float o, float inv) {
+  SSV_PRECISE float t = (p - o) * inv;
+  return t;
+}
+
+/* Largest cell c in [lo, hi] with c == lo or tplane(c) <= t: the cell the ray is in on
+   this axis at time t. Starts from an estimate and corrects it with the exact predicate,
+   so the estimate's rounding never matters. */
+SSV_TFUNC int ssv_cell_at(float o, float d, float inv, float t, int lo, int hi) {
+  float e = o + t * d;
+  int c = int(floor(clamp(e, float(lo), float(hi))));
+  while (c < hi && ssv_tplane(float(c + 1), o, inv) <= t) c = c + 1;
+  while (c > lo && ssv_tplane(float(c), o, inv) > t) c = c - 1;
+  return c;
+}
+
+/* The walk in the mirrored frame: all directions >= 0, inv finite or +inf. Returns the
+   voxel in mirrored coordinates; the caller maps it back. */
+SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
+  SsvHit h;
+  h.hit = 0u;
+  h.x = 0u;
+  h.y = 0u;
+  h.z = 0u;
+  h.t = 0.0;
+  h.axis = 3u;
+  h.iterations = 0u;
+  h.bound_reached = 0u;
+  int n = int(1u << levels);
+  float fn = float(n);
+  uint mirror = 0u;
+  float o[3];
+  float d[3];
+  float inv[3];
+  o[0] = ray.ox; o[1] = ray.oy; o[2] = ray.oz;
+  d[0] = ray.dx; d[1] = ray.dy; d[2] = ray.dz;
+  inv[0] = ray.ix; inv[1] = ray.iy; inv[2] = ray.iz;
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] < 0.0) {
+      mirror |= 1u << uint(a);
+      o[a] = fn - o[a];
+      d[a] = -d[a];
+      inv[a] = -inv[a];
+    } else if (d[a] == 0.0) {
+      d[a] = 0.0;
+      inv[a] = SSV_INF;
+    }
+  }
+  /* Entry into the grid cube, then re-origin the ray there so that far origins keep
+     full precision inside the grid. */
+  float tin = 0.0;
+  int entry = 3;
+  for (int a = 0; a < 3; ++a) {
+    if (o[a] >= fn) return h;
+    if (o[a] < 0.0) {
+      float t = ssv_tplane(0.0, o[a], inv[a]);
+      if (t > tin) {
+        tin = t;
+        entry = a;
+      }
+    }
+  }
+  if (!(tin <= ray.tmax)) return h;
+  int cell[3];
+  for (int a = 0; a < 3; ++a) {
+    if (a == entry) {
+      o[a] = 0.0;
+      cell[a] = 0;
+    } else {
+      SSV_PRECISE float p = o[a] + tin * d[a];
+      o[a] = p;
+      if (!(o[a] < fn)) return h;
+      if (o[a] < 0.0) o[a] = 0.0;
+      cell[a] = int(floor(o[a]));
+    }
+  }
+  float tlimit = ray.tmax - tin;
+  uint node[SSV_TRACE_MAX_LEVELS];
+  uint state[SSV_TRACE_MAX_LEVELS];
+  int leaf = int(levels) - 2;
+  node[0] = FMT_ROOT(buf);
+  state[0] = FMT_ROOT_TAG(buf) ^ mirror;
+  int depth = 0;
+  float t = 0.0;
+  int axis = entry;
+  uint bound = 64u + 4u * (levels + 1u) * 3u * uint(n);
+  while (true) {
+    h.iterations += 1u;
+    if (h.iterations > bound) {
+      h.bound_reached = 1u;
+      return h;
+    }
+    /* Pop to the deepest stacked node that still contains the cell. */
+    while (depth > 0) {
+      int s = int(levels) - depth;
+      if ((cell[0] >> s) == (int(h.x) >> s) && (cell[1] >> s) == (int(h.y) >> s) && (cell[2] >> s) == (int(h.z) >> s))
+        break;
+      depth = depth - 1;
+    }
+    h.x = uint(cell[0]);
+    h.y = uint(cell[1]);
+    h.z = uint(cell[2]);
+    /* Descend until the cell's voxel is found set, or an empty cube of side `size`. */
+    int size = 0;
+    while (size == 0) {
+      if (depth == leaf) {
+        uint lo;
+        uint hi;
+        FMT_LEAF(buf, node[depth], lo, hi);
+        uint st = state[depth];
+        uint v = uint(cell[0] & 1) | (uint(cell[1] & 1) << 1u) | (uint(cell[2] & 1) << 2u) |
+                 (uint((cell[0] >> 1) & 1) << 3u) | (uint((cell[1] >> 1) & 1) << 4u) | (uint((cell[2] >> 1) & 1) << 5u);
+        if (ssv_brick_voxel(lo, hi, v, st) != 0u) {
+          h.hit = 1u;
+          h.t = tin + t;
+          h.axis = uint(axis);
+          if ((mirror & 1u) != 0u) h.x = uint(n - 1) - h.x;
+          if ((mirror & 2u) != 0u) h.y = uint(n - 1) - h.y;
+          if ((mirror & 4u) != 0u) h.z = uint(n - 1) - h.z;
+          return h;
+        }
+        uint k = (v >> 3u) ^ st;
+        uint byte = ((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu;
+        size = byte == 0u ? 2 : 1;
+      } else {
+        int s = int(levels) - depth - 1;
+        uint a = uint((cell[0] >> s) & 1) | (uint((cell[1] >> s) & 1) << 1u) | (uint((cell[2] >> s) & 1) << 2u);
+        uint slot = a ^ state[depth];
+        uint mask = FMT_CHILD_MASK(buf, uint(depth), node[depth]);
+        if (((mask >> slot) & 1u) == 0u) {
+          size = 1 << s;
+        } else {
+          uint tag;
+          uint child = FMT_CHILD(buf, uint(depth), node[depth], slot, tag);
+          depth = depth + 1;
+          node[depth] = child;
+          state[depth] = state[depth - 1] ^ tag;
+        }
+      }
+    }
+    /* Leave the empty cube: the earliest of its three exit planes; cells on the other
+       axes advance to where the ray is at that time. The entry face is that of the
+       highest axis crossing at that time, as in a flat DDA. */
+    float texit = SSV_INF;
+    int q[3];
+    for (int a = 0; a < 3; ++a) {
+      q[a] = (cell[a] & ~(size - 1)) + size;
+      texit = min(texit, ssv_tplane(float(q[a]), o[a], inv[a]));
+    }
+    if (!(texit <= tlimit) || isinf(texit)) return h;
+    for (int a = 0; a < 3; ++a) {
+      if (ssv_tplane(float(q[a]), o[a], inv[a]) == texit) {
+        cell[a] = q[a];
+        axis = a;
+      } else {
+        int c = ssv_cell_at(o[a], d[a], inv[a], texit, cell[a], q[a] - 1);
+        /* A plane inside the cube crossed at exactly texit belongs to the same event. */
+        if (c != cell[a] && ssv_tplane(float(c), o[a], inv[a]) == texit) axis = a;
+        cell[a] = c;
+      }
+      if (cell[a] >= n) return h;
+    }
+    t = texit;
+  }
+  return h;
+}

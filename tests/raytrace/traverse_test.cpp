@@ -1,0 +1,235 @@
+// The shared traversal (raytrace/shaders/traverse.h, compiled as C++) against a flat
+// cell-by-cell DDA over the explicit voxel set, written independently here with the same
+// ray arithmetic: every hit must be the same voxel at the same t through the same face,
+// for every format, including degenerate directions, grazing rays and far origins.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <unordered_set>
+
+#include "raytrace/cpu/cpu_tracer.h"
+#include "structures/encode_all.h"
+#include "tests/test_grids.h"
+
+namespace ssv {
+namespace {
+
+using test::GridKind;
+
+float tplane(float p, float o, float inv) { return (p - o) * inv; }
+
+// Flat reference: mirror into the positive octant, enter the cube, re-origin there, then
+// step one cell at a time, crossing all planes with the earliest t together.
+SsvHit reference(const std::unordered_set<uint64_t>& vox, int levels, const SsvRay& ray) {
+  SsvHit h{};
+  h.axis = 3;
+  const int n = 1 << levels;
+  const float fn = float(n);
+  float o[3] = {ray.ox, ray.oy, ray.oz}, d[3] = {ray.dx, ray.dy, ray.dz}, inv[3] = {ray.ix, ray.iy, ray.iz};
+  unsigned mirror = 0;
+  const float inf = std::numeric_limits<float>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] < 0) {
+      mirror |= 1u << a;
+      o[a] = fn - o[a];
+      d[a] = -d[a];
+      inv[a] = -inv[a];
+    } else if (d[a] == 0) {
+      d[a] = 0;
+      inv[a] = inf;
+    }
+  }
+  float tin = 0;
+  int entry = 3;
+  for (int a = 0; a < 3; ++a) {
+    if (o[a] >= fn) return h;
+    if (o[a] < 0 && tplane(0, o[a], inv[a]) > tin) {
+      tin = tplane(0, o[a], inv[a]);
+      entry = a;
+    }
+  }
+  if (!(tin <= ray.tmax)) return h;
+  int c[3];
+  for (int a = 0; a < 3; ++a) {
+    if (a == entry) {
+      o[a] = 0;
+      c[a] = 0;
+      continue;
+    }
+    o[a] = o[a] + tin * d[a];
+    if (!(o[a] < fn)) return h;
+    if (o[a] < 0) o[a] = 0;
+    c[a] = int(std::floor(o[a]));
+  }
+  float t = 0;
+  int axis = entry;
+  for (int step = 0; step < 3 * n + 3; ++step) {
+    uint32_t x = uint32_t(c[0]), y = uint32_t(c[1]), z = uint32_t(c[2]);
+    if (mirror & 1) x = uint32_t(n - 1) - x;
+    if (mirror & 2) y = uint32_t(n - 1) - y;
+    if (mirror & 4) z = uint32_t(n - 1) - z;
+    if (vox.count(morton_encode(x, y, z))) {
+      h.hit = 1, h.x = x, h.y = y, h.z = z, h.t = tin + t, h.axis = uint32_t(axis);
+      return h;
+    }
+    float tn = inf;
+    for (int a = 0; a < 3; ++a) tn = std::min(tn, tplane(float(c[a] + 1), o[a], inv[a]));
+    if (!(tn <= ray.tmax - tin) || std::isinf(tn)) return h;
+    for (int a = 0; a < 3; ++a)
+      if (tplane(float(c[a] + 1), o[a], inv[a]) == tn) {
+        ++c[a];
+        axis = a;
+        if (c[a] >= n) return h;
+      }
+    t = tn;
+  }
+  ADD_FAILURE() << "reference DDA did not terminate";
+  return h;
+}
+
+SsvRay ray_of(float ox, float oy, float oz, float dx, float dy, float dz) {
+  SsvRay r;
+  r.ox = ox, r.oy = oy, r.oz = oz, r.dx = dx, r.dy = dy, r.dz = dz;
+  r.ix = 1.0f / dx, r.iy = 1.0f / dy, r.iz = 1.0f / dz;
+  r.tmax = std::numeric_limits<float>::infinity();
+  return r;
+}
+
+// Rays that stress the arithmetic: random, axis-parallel, zero/-0/denormal/1e-30
+// components, grazing faces, edges and corners, origins on boundaries, inside voxels,
+// inside the volume, and very far away.
+std::vector<SsvRay> stress_rays(int levels, const std::vector<uint64_t>& codes, uint64_t seed, int count) {
+  test::SplitMix rng{seed};
+  const float n = float(1 << levels);
+  const float specials[] = {0.0f, -0.0f, 1e-30f, -1e-30f, std::numeric_limits<float>::denorm_min(), -1e-40f, 1.0f, -1.0f};
+  std::vector<SsvRay> rays;
+  for (int i = 0; i < count; ++i) {
+    float o[3], d[3];
+    const int kind = i % 8;
+    for (int a = 0; a < 3; ++a) {
+      d[a] = float(rng.unit() * 2 - 1);
+      o[a] = float(rng.unit() * 3 * n - n);
+    }
+    if (kind == 1 || kind == 2) {
+      // Aim at a voxel corner, edge or face of an occupied voxel, origin on integer planes.
+      const Coord3 c = morton_decode(codes[rng.below(uint32_t(codes.size()))]);
+      const float target[3] = {float(c.x + rng.below(2)), float(c.y + rng.below(2)), float(c.z) + (kind == 1 ? 0.5f : 0.0f)};
+      for (int a = 0; a < 3; ++a) {
+        o[a] = std::floor(o[a]);
+        d[a] = target[a] - o[a];
+      }
+    }
+    if (kind == 3)
+      for (int a = 0; a < 3; ++a)
+        if (rng.below(2)) d[a] = specials[rng.below(8)];
+    if (kind == 4) {  // axis-parallel along integer lines
+      const int ax = int(rng.below(3));
+      for (int a = 0; a < 3; ++a) {
+        o[a] = std::floor(float(rng.unit() * n));
+        d[a] = a == ax ? (rng.below(2) ? 1.0f : -1.0f) : specials[rng.below(2)];
+      }
+      o[ax] = rng.below(2) ? -3.0f : n + 3.0f;
+      d[ax] = o[ax] < 0 ? 1.0f : -1.0f;
+    }
+    if (kind == 5)  // inside the volume, often inside a voxel
+      for (int a = 0; a < 3; ++a) o[a] = float(rng.unit() * n);
+    if (kind == 6) {  // far away, aimed at the cube
+      for (int a = 0; a < 3; ++a) o[a] = float((rng.unit() - 0.5) * 2e6 * n);
+      for (int a = 0; a < 3; ++a) d[a] = float(n * rng.unit()) - o[a];
+    }
+    if (kind == 7)  // grazing: on a voxel face plane, moving within it
+      for (int a = 0; a < 3; ++a) {
+        o[a] = std::floor(o[a]);
+        if (a == 2) d[a] = 0.0f;
+      }
+    rays.push_back(ray_of(o[0], o[1], o[2], d[0], d[1], d[2]));
+  }
+  return rays;
+}
+
+void check_against_reference(const std::vector<uint64_t>& codes, int levels, int rays_count, uint64_t seed) {
+  std::unordered_set<uint64_t> vox(codes.begin(), codes.end());
+  StructureRequest req;
+  req.formats = {Format::kSvdag, Format::kEsvdag, Format::kUssvdag, Format::kSsvdag};
+  Reducer red(reduce_options_for(req, levels));
+  red.consume(test::to_bricks(codes));
+  const auto r = red.finish();
+  EncodeInput in;
+  in.grid.levels = levels;
+  in.grid.size = 1;
+  in.voxels = r.svo.voxels;
+  const auto structures = encode_all(r, in, req);
+  const auto rays = stress_rays(levels, codes, seed, rays_count);
+  int hits = 0;
+  for (const SsvRay& ray : rays) {
+    const SsvHit want = reference(vox, levels, ray);
+    hits += int(want.hit);
+    for (const Structure& s : structures) {
+      const SsvHit got = trace_ray(s, ray);
+      ASSERT_EQ(got.bound_reached, 0u);
+      ASSERT_EQ(got.hit, want.hit) << format_name(s.info().format) << " ray o=(" << ray.ox << "," << ray.oy << ","
+                                   << ray.oz << ") d=(" << ray.dx << "," << ray.dy << "," << ray.dz << ")";
+      if (!want.hit) continue;
+      ASSERT_EQ(got.x, want.x) << format_name(s.info().format);
+      ASSERT_EQ(got.y, want.y);
+      ASSERT_EQ(got.z, want.z);
+      ASSERT_EQ(got.t, want.t);
+      ASSERT_EQ(got.axis, want.axis);
+      ASSERT_FALSE(std::isnan(got.t));
+    }
+  }
+  EXPECT_GT(hits, rays_count / 20) << "too few hits to be a meaningful test";
+}
+
+TEST(Traverse, MatchesFlatDdaOnSmallGrids) {
+  for (GridKind k : {GridKind::kRandomSparse, GridKind::kSphereShell, GridKind::kRepeatedMirrored, GridKind::kRandomDense})
+    for (int levels : {2, 3, 5, 7}) check_against_reference(test::make_grid(k, levels, 17 + levels), levels, 1500, levels);
+}
+
+TEST(Traverse, MatchesFlatDdaAtDeepLevels) {
+  // A few voxel clusters in a huge grid: exercises long empty jumps and big coordinates.
+  for (int levels : {12, 17, 20}) {
+    test::SplitMix rng{uint64_t(levels)};
+    std::vector<uint64_t> codes;
+    const uint32_t n = 1u << levels;
+    for (int c = 0; c < 12; ++c) {
+      const uint32_t x = rng.below(n - 8), y = rng.below(n - 8), z = rng.below(n - 8);
+      for (int i = 0; i < 40; ++i) codes.push_back(morton_encode(x + rng.below(8), y + rng.below(8), z + rng.below(8)));
+    }
+    // Aim most rays at the clusters, so the hits are not all misses.
+    std::unordered_set<uint64_t> vox(codes.begin(), codes.end());
+    StructureRequest req;
+    req.formats = {Format::kSvdag, Format::kSsvdag};
+    Reducer red(reduce_options_for(req, levels));
+    red.consume(test::to_bricks(codes));
+    const auto r = red.finish();
+    EncodeInput in;
+    in.grid.levels = levels;
+    in.grid.size = 1;
+    in.voxels = r.svo.voxels;
+    const auto structures = encode_all(r, in, req);
+    int hits = 0;
+    const int count = levels >= 20 ? 40 : 200;
+    for (int i = 0; i < count; ++i) {
+      const Coord3 c = morton_decode(codes[rng.below(uint32_t(codes.size()))]);
+      const float o[3] = {float(rng.unit() * n), float(rng.unit() * n), i % 3 ? -float(n) * 3 : float(rng.unit() * n)};
+      const SsvRay ray = ray_of(o[0], o[1], o[2], float(c.x) + 0.5f - o[0], float(c.y) + 0.5f - o[1], float(c.z) + 0.5f - o[2]);
+      const SsvHit want = reference(vox, levels, ray);
+      hits += int(want.hit);
+      for (const Structure& s : structures) {
+        const SsvHit got = trace_ray(s, ray);
+        ASSERT_EQ(got.bound_reached, 0u);
+        ASSERT_EQ(got.hit, want.hit) << "L" << levels;
+        ASSERT_EQ(got.x, want.x);
+        ASSERT_EQ(got.y, want.y);
+        ASSERT_EQ(got.z, want.z);
+        ASSERT_EQ(got.t, want.t);
+      }
+    }
+    EXPECT_GT(hits, count * 2 / 3) << "L" << levels;
+  }
+}
+
+}  // namespace
+}  // namespace ssv
