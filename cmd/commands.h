@@ -14,5 +14,6 @@ enum Exit : int { kOk = 0, kVerifyFailed = 1, kUsage = 2, kInput = 3, kFormat = 
 Action add_build(CLI::App& app);
 Action add_verify(CLI::App& app);
 Action add_stats(CLI::App& app);
+Action add_render(CLI::App& app);
 
 }  // namespace ssv::cmd

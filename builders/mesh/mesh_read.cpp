@@ -37,26 +37,29 @@
 //   than 3 vertex references. NOT detectable: a cut exactly at a line end (indistinguishable
 //   from a smaller mesh), a cut inside the last number of a line ("v 1 2 3.25" -> "v 1 2 3.2",
 //   "f 10 11 12" -> "f 10 11 1"), and a cut after the 3rd reference of a polygon.
-// * PLY: the header is parsed by OpenMesh, but its parser never returns when the data ends
-//   before "end_header" (it re-reads a failed keyword forever), and it indexes an empty
-//   element list for a "property" before any "element"; we check the header's shape first.
-//   The header's vertex/face counts reach the importer through reserve(). The binary
-//   reader returns false on a short read ("Unexpected end of file"); the ascii reader
-//   returns true with fewer elements, or with the last element filled from failed
-//   extractions. We check the stream's fail state after the read and compare the element
-//   counts with the header. A cut inside the very last ascii number is not detectable.
-//   Not guarded: a corrupt (not truncated) face whose list count is huge (an int list
-//   type) makes OpenMesh collect that many indices before we see the face.
+// * PLY and OFF, common: both readers loop over counts taken from the data and keep
+//   extracting from a failed stream: the ascii readers return true on a truncated file
+//   with fewer elements or with the last ones built from failed extractions, the OFF face
+//   loop repeats the last face for the rest of the header's face count, and a face's
+//   vertex count is read as unsigned ("-3" -> 4294967293 indices collected, i.e. a hang
+//   and gigabytes). We set failbit/badbit in the stream's exception mask, so the first
+//   failed extraction throws out of OpenMesh (caught here: "truncated or corrupt"); all
+//   loops are then bounded by the data. The header's vertex/face counts reach the importer
+//   through reserve() and are compared with what was read. Not detectable: a cut inside
+//   the very last ascii number ("... 3 10 11 12" -> "... 3 10 11 1").
+// * PLY: OpenMesh's header parser stops only at an "end_header" token and checks nothing
+//   but badbit, so data ending inside the header, a non-numeric element count or version,
+//   or a property line short of tokens makes it loop forever; it also indexes an empty
+//   element list for a "property" before any "element". We check the header's shape first.
+//   The binary reader itself returns false on a short read ("Unexpected end of file").
 // * OFF: OpenMesh's stream reader uses header options (N/C/ST prefixes, BINARY) parsed by
-//   a private can_u_read(istream) that IOManager's stream path never calls; we prime them
-//   with the public OFFReader().can_u_read(filename) on the real file (or on a temporary
-//   copy of the header line for compressed input). The ascii face loop runs for the
-//   header's face count even after the stream failed (repeating the last face); the
-//   stream-state and count checks catch that. OpenMesh reads the counts into uninitialized
-//   variables, so we check that the counts line parses and fits the file size first, and
-//   the stream reader does not check the "OFF" magic, so we use can_u_read's answer. Faces with extra colour values on a plain
-//   "OFF" file are not supported by OpenMesh (they misparse; usually caught as an index
-//   out of range).
+//   a private can_u_read(istream) that IOManager's stream path never calls, and it does not
+//   check the "OFF" magic; we call the public OFFReader().can_u_read(filename) on the real
+//   file (or on a temporary copy of the header line for compressed input), which sets the
+//   options and tells whether the header is OFF. OpenMesh reads the counts into
+//   uninitialized variables, so we check that the counts line parses and fits the file
+//   size first. Face colour values on a plain "OFF" file (no C prefix) are not supported
+//   by OpenMesh: they misparse, and fail as corrupt or as an index out of range.
 // * STL: OpenMesh merges vertices with identical coordinates and drops triangles with two
 //   identical vertices (so those degenerate triangles are lost). For a stream the caller must
 //   choose ascii or binary; we do: binary when the size is exactly 84 + 50 * count, ascii
@@ -501,10 +504,12 @@ bool all_digits(std::string_view s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-void check_ply_header(const std::string& data, const std::string& where) {
+// Returns true for an ascii PLY.
+bool check_ply_header(const std::string& data, const std::string& where) {
   size_t pos = 0;
   int line_no = 0;
   bool have_element = false;
+  bool ascii = false;
   while (pos < data.size()) {
     const size_t nl = data.find('\n', pos);
     if (nl == std::string::npos) break;
@@ -526,12 +531,13 @@ void check_ply_header(const std::string& data, const std::string& where) {
       if (t.size() != 3 || t[0] != "format" || version.empty() ||
           (std::strtod(version.c_str(), &e), e != version.c_str() + version.size()))
         fail(where, bad + "expected 'format <ascii|binary_little_endian|binary_big_endian> <version>'");
+      ascii = t[1] == "ascii";
       continue;
     }
     if (t.empty()) continue;
     if (t[0] == "end_header") {
       if (t.size() != 1) fail(where, bad + "text after 'end_header'");
-      return;
+      return ascii;
     }
     if (t[0] == "comment") continue;
     if (t[0] == "element") {
@@ -556,7 +562,8 @@ void check_ply_header(const std::string& data, const std::string& where) {
 // OFF: OpenMesh reads the vertex / face counts into uninitialized variables and then loops
 // over the face count without looking at the stream state, so a file cut inside its counts
 // line could make it loop ~2^32 times. Check the counts before OpenMesh sees the file.
-void check_off_counts(const std::string& data, const std::string& where) {
+// Returns true for an ascii OFF.
+bool check_off_counts(const std::string& data, const std::string& where) {
   const size_t nl = data.find('\n');
   if (nl == std::string::npos) fail(where, "truncated OFF file: nothing after the header line");
   const bool binary = data.compare(0, nl, "OFF BINARY") == 0 || data.find("OFF BINARY") < nl;
@@ -583,6 +590,7 @@ void check_off_counts(const std::string& data, const std::string& where) {
   if (counts[0] > data.size() / 6 || counts[1] > data.size() / 8 || 6 * counts[0] + 8 * counts[1] > data.size() + 8)
     fail(where, "truncated or corrupt OFF file: the header announces " + std::to_string(counts[0]) + " vertices and " +
                     std::to_string(counts[1]) + " faces, more than " + std::to_string(data.size()) + " bytes can hold");
+  return !binary;
 }
 
 // OFF: prime OpenMesh's header options (see the header comment).
@@ -715,14 +723,28 @@ TriangleSoup read_bytes(std::string data, const std::string& ext, const fs::path
   ObjScan obj;
   OpenMesh::IO::Options opt;  // Default: no attributes requested
   if (ext == "obj") obj = scan_obj(data, where);
-  if (ext == "off") check_off_counts(data, where);
-  if (ext == "ply") check_ply_header(data, where);
+  // PLY and OFF: see "stream exceptions" below.
+  const bool counted = ext == "ply" || ext == "off";
+  bool ascii = false;
+  if (ext == "off") ascii = check_off_counts(data, where);
+  if (ext == "ply") ascii = check_ply_header(data, where);
+  // A final newline changes no value in a text format, and spares OpenMesh a failed getline
+  // at the very end (COFF / NOFF files without one would look truncated otherwise).
+  if (counted && ascii && !data.empty() && data.back() != '\n') data.push_back('\n');
   if (ext == "stl" && check_stl(data, where) == StlKind::Binary) opt += OpenMesh::IO::Options::Binary;
   const std::string off_header = ext == "off" ? data.substr(0, std::min(data.find('\n'), data.size())) : "";
 
   SoupImporter imp(soup, nbytes);
   std::istringstream in(std::move(data), std::ios::in | std::ios::binary);
-  bool ok;
+  // Stream exceptions: OpenMesh's PLY and OFF readers loop over counts taken from the data
+  // (a face's vertex count read as unsigned: "-3" becomes 4294967293) and keep extracting
+  // from a failed stream. With failbit in the exception mask, the first failed extraction
+  // (truncated or malformed data) throws out of the reader instead, so every loop is
+  // bounded by the data. Valid files do not fail an extraction in these readers. (Not for
+  // OBJ / STL: their line loops end with a failed getline on every file.)
+  if (counted) in.exceptions(std::ios::failbit | std::ios::badbit);
+  bool ok = false;
+  bool threw = false;
   bool stream_failed;
   std::string om_message;
   {
@@ -731,8 +753,14 @@ TriangleSoup read_bytes(std::string data, const std::string& ext, const fs::path
     if (ext == "off" && !prime_off_reader(real_file, off_header, where))
       fail(where, "not an OFF file OpenMesh can read: the first line must be [ST][C][N]OFF [BINARY] "
                   "(4OFF / nOFF are not supported), found '" + off_header.substr(0, 40) + "'");
-    ok = OpenMesh::IO::IOManager().read(in, ext, imp, opt);
-    stream_failed = in.fail();
+    const bool err_enabled = omerr().is_enabled();  // the PLY reader disables it while reading
+    try {
+      ok = OpenMesh::IO::IOManager().read(in, ext, imp, opt);
+    } catch (const std::ios_base::failure&) {
+      threw = true;
+    }
+    if (err_enabled) omerr().enable();
+    stream_failed = threw || (in.rdstate() & (std::ios::failbit | std::ios::badbit));
     om_message = capture.message();
   }
   const std::string fmt = upper(ext);
@@ -750,12 +778,12 @@ TriangleSoup read_bytes(std::string data, const std::string& ext, const fs::path
                     std::to_string(soup.vertices.size()) + " vertices: index out of range");
   }
   if (!imp.error.empty()) fail(where, imp.error);
+  if (counted && stream_failed)
+    fail(where, "truncated or corrupt " + fmt + " file: the data ended, or stopped parsing, before all " +
+                    std::to_string(imp.expected_vertices) + " vertices and " + std::to_string(imp.expected_faces) +
+                    " faces announced in the header were read" + om);
   if (!ok) fail(where, "OpenMesh could not read the " + fmt + " data: corrupt or truncated file" + om);
-  if (ext == "ply" || ext == "off") {
-    if (stream_failed)
-      fail(where, "truncated or corrupt " + fmt + " file: the data ended before all " +
-                      std::to_string(imp.expected_vertices) + " vertices and " + std::to_string(imp.expected_faces) +
-                      " faces announced in the header were read" + om);
+  if (counted) {
     if (imp.expected_vertices >= 0 && int64_t(soup.vertices.size()) != imp.expected_vertices)
       fail(where, "truncated or corrupt " + fmt + " file: header announces " + std::to_string(imp.expected_vertices) +
                       " vertices, read " + std::to_string(soup.vertices.size()) + om);

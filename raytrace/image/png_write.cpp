@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 
 #include "common/atomic_file.h"
@@ -15,23 +16,30 @@ namespace {
 constexpr size_t kBpp = 3;                    // bytes per pixel, RGB8
 constexpr size_t kMaxIdatChunk = size_t(1) << 20;
 
-void put_u32(std::vector<std::uint8_t>& out, std::uint32_t v) {
-  out.push_back(std::uint8_t(v >> 24));
-  out.push_back(std::uint8_t(v >> 16));
-  out.push_back(std::uint8_t(v >> 8));
-  out.push_back(std::uint8_t(v));
-}
-
-void put_chunk(std::vector<std::uint8_t>& out, const char type[4], const std::uint8_t* data, size_t size) {
-  put_u32(out, std::uint32_t(size));
-  const size_t type_at = out.size();
-  out.insert(out.end(), type, type + 4);
-  if (size) out.insert(out.end(), data, data + size);
-  // The CRC covers the type and the data, not the length.
-  uLong crc = crc32(0L, Z_NULL, 0);
-  crc = crc32_z(crc, out.data() + type_at, 4 + size);
-  put_u32(out, std::uint32_t(crc));
-}
+// Writes into a buffer sized up front (vector::insert here trips a GCC 12 false
+// -Wstringop-overflow).
+struct Out {
+  std::vector<std::uint8_t> bytes;
+  size_t at = 0;
+  void u32(std::uint32_t v) {
+    bytes[at++] = std::uint8_t(v >> 24);
+    bytes[at++] = std::uint8_t(v >> 16);
+    bytes[at++] = std::uint8_t(v >> 8);
+    bytes[at++] = std::uint8_t(v);
+  }
+  void raw(const void* p, size_t n) {
+    if (n) std::memcpy(bytes.data() + at, p, n);
+    at += n;
+  }
+  void chunk(const char type[4], const std::uint8_t* data, size_t size) {
+    u32(std::uint32_t(size));
+    const size_t type_at = at;
+    raw(type, 4);
+    raw(data, size);
+    // The CRC covers the type and the data, not the length.
+    u32(std::uint32_t(crc32_z(crc32(0L, Z_NULL, 0), bytes.data() + type_at, 4 + size)));
+  }
+};
 
 std::uint8_t paeth(int a, int b, int c) {
   const int p = a + b - c;
@@ -106,23 +114,26 @@ std::vector<std::uint8_t> encode_png_rgb8(std::uint32_t width, std::uint32_t hei
   if (zr != Z_OK) throw Error("PNG: zlib compress2 failed (" + std::to_string(zr) + ")");
   z.resize(zsize);
 
-  std::vector<std::uint8_t> out;
-  out.reserve(z.size() + 64 + 12 * (z.size() / kMaxIdatChunk + 1));
+  const size_t idat_chunks = (z.size() + kMaxIdatChunk - 1) / kMaxIdatChunk;
+  Out out;
+  out.bytes.resize(8 + (12 + 13) + 12 * idat_chunks + z.size() + 12);
   const std::uint8_t signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  out.insert(out.end(), signature, signature + 8);
-  std::vector<std::uint8_t> ihdr;
-  put_u32(ihdr, width);
-  put_u32(ihdr, height);
-  ihdr.push_back(8);  // bit depth
-  ihdr.push_back(2);  // colour type: truecolour
-  ihdr.push_back(0);  // compression: deflate
-  ihdr.push_back(0);  // filter method 0
-  ihdr.push_back(0);  // no interlace
-  put_chunk(out, "IHDR", ihdr.data(), ihdr.size());
+  out.raw(signature, 8);
+  std::uint8_t ihdr[13];
+  for (int i = 0; i < 4; ++i) {
+    ihdr[i] = std::uint8_t(width >> (24 - 8 * i));
+    ihdr[4 + i] = std::uint8_t(height >> (24 - 8 * i));
+  }
+  ihdr[8] = 8;   // bit depth
+  ihdr[9] = 2;   // colour type: truecolour
+  ihdr[10] = 0;  // compression: deflate
+  ihdr[11] = 0;  // filter method 0
+  ihdr[12] = 0;  // no interlace
+  out.chunk("IHDR", ihdr, sizeof ihdr);
   for (size_t at = 0; at < z.size(); at += kMaxIdatChunk)
-    put_chunk(out, "IDAT", z.data() + at, std::min(kMaxIdatChunk, z.size() - at));
-  put_chunk(out, "IEND", nullptr, 0);
-  return out;
+    out.chunk("IDAT", z.data() + at, std::min(kMaxIdatChunk, z.size() - at));
+  out.chunk("IEND", nullptr, 0);
+  return std::move(out.bytes);
 }
 
 void write_png(const std::filesystem::path& path, std::uint32_t width, std::uint32_t height,

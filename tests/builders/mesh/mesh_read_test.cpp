@@ -318,6 +318,8 @@ TEST(MeshRead, OffWithNormalsAndColors) {
       "COFF\n4 2 0\n0 0 0 255 0 0 255\n1 0 0 255 0 0 255\n1 1 0 255 0 0 255\n0 1 0 255 0 0 255\n3 0 1 2\n4 0 1 2 3\n";
   expect_square(ssv::read_mesh(write_file(dir / "n.off", noff)));
   expect_square(ssv::read_mesh(write_file(dir / "c.off", coff)));
+  expect_square(ssv::read_mesh(write_file(dir / "c_nonl.off", coff.substr(0, coff.size() - 1))));
+  expect_square(ssv::read_mesh(write_file(dir / "nonl.ply", ascii_ply_square().substr(0, ascii_ply_square().size() - 1))));
   // A plain OFF read after them must not inherit their header options.
   expect_square(ssv::read_mesh(write_file(dir / "plain.off", off_square())));
   // The same from .gz (the header options are primed from a temporary copy of the header).
@@ -484,8 +486,15 @@ TEST(MeshReadErrors, ParseFailures) {
   TempDir dir;
   expect_input_error(write_file(dir / "notply.ply", "this is not a ply file\n"), "not a PLY file");
   expect_input_error(write_file(dir / "empty.ply", ""), "not a PLY file");
+  // OpenMesh's own message is captured into the error.
   expect_input_error(write_file(dir / "badformat.ply", "ply\nformat nonsense 1.0\nend_header\n"),
-                     "OpenMesh could not read");
+                     "Unsupported PLY format: nonsense");
+  // A negative face vertex count: OpenMesh reads it as ~4e9 and would collect that many indices.
+  std::string negcount = ascii_ply_square();
+  negcount.replace(negcount.find("0 1 0\n3"), 7, "0 1 0-3");
+  expect_input_error(write_file(dir / "negcount.ply", negcount), "truncated or corrupt PLY");
+  expect_input_error(write_file(dir / "negcount.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n-3 0 1 2\n4 0 1 2 3\n"),
+                     "truncated or corrupt OFF");
   expect_input_error(write_file(dir / "noend.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"), "end_header");
   expect_input_error(write_file(dir / "propfirst.ply", "ply\nformat ascii 1.0\nproperty float x\nend_header\n"),
                      "before any 'element'");
@@ -518,8 +527,7 @@ TEST(MeshReadErrors, TruncatedBinaryPly) {
   TempDir dir;
   const std::string full = binary_ply_square();
   expect_input_error(write_file(dir / "cut_faces.ply", full.substr(0, full.size() - 3)), "truncated");
-  // OpenMesh's own message is captured into the error.
-  expect_input_error(write_file(dir / "cut_faces2.ply", full.substr(0, full.size() - 3)), "Unexpected end of file");
+
   expect_input_error(write_file(dir / "cut_verts.ply", full.substr(0, full.find("end_header\n") + 11 + 30)), "truncated");
   expect_input_error(write_file(dir / "header_only.ply", full.substr(0, full.find("end_header\n") + 11)), "truncated");
 }

@@ -1,0 +1,35 @@
+#pragma once
+// Cameras and lights for rendering, and the primary rays they generate. Named views are
+// JSON, in units of the root cube ([0,1]^3, y up), so they fit any resolution; each
+// scene may have its own, with generic ones for the rest.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "common/grid.h"
+#include "raytrace/cpu/cpu_tracer.h"
+
+namespace ssv {
+
+struct View {
+  std::string name;
+  std::array<double, 3> eye{}, target{}, up{0, 1, 0};  // root-cube units
+  double fov_y_deg = 50;
+  std::array<double, 3> light{};                       // point light, root-cube units
+};
+
+// The named view `name` for a scene spec (e.g. "proc:plant"), from the built-in views
+// JSON or from views_json when given. Throws UsageError listing the known names.
+View named_view(const std::string& scene, const std::string& name, const std::string& views_json = {});
+std::vector<std::string> view_names(const std::string& scene, const std::string& views_json = {});
+// An orbit around the cube centre: yaw and pitch in degrees, distance in cube sides.
+View orbit_view(double yaw_deg, double pitch_deg, double distance);
+
+// One primary ray per pixel (row-major, y down), in grid space, reciprocals computed
+// here once so every backend traces bit-identical rays.
+std::vector<SsvRay> primary_rays(const View& v, const GridSpec& g, int width, int height);
+// The camera origin and light position in grid space.
+std::array<float, 3> view_origin_grid(const View& v, const GridSpec& g);
+std::array<float, 3> view_light_grid(const View& v, const GridSpec& g);
+
+}  // namespace ssv

@@ -1,0 +1,41 @@
+#pragma once
+// One frame: primary rays (closest hit), hard shadow rays to the point light for the
+// pixels that hit, and deferred shading. The CPU and GL backends share the traversal
+// and shading sources and trace identical primary rays.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "raytrace/render/camera.h"
+#include "structures/structure.h"
+
+namespace ssv {
+
+struct RenderRequest {
+  int width = 640, height = 360;
+  int frames = 1;
+  bool shadows = true;
+  View view;
+  int threads = 1;  // CPU backend
+};
+
+struct RenderOutput {
+  std::string backend, device, driver;
+  std::vector<uint32_t> rgba;     // packed RGBA8, row-major, y down
+  std::vector<SsvHit> hits;       // primary hits
+  std::vector<double> frame_seconds;  // per frame, by `clock`
+  std::vector<double> wall_seconds;   // per frame, steady clock around the frame
+  std::string clock = "steady_clock";
+  uint64_t primary_rays = 0, shadow_rays = 0, hit_pixels = 0;
+  uint64_t max_iterations = 0;    // largest loop count of any ray
+  bool bound_reached = false;     // some ray hit the iteration bound (a bug if ever true)
+};
+
+RenderOutput render_cpu(const Structure& s, const RenderRequest& req);
+
+// FNV-1a 64 of the per-pixel hit voxel buffer ((x, y, z) or a miss marker): equal hashes
+// mean two backends found the same voxel for every pixel.
+uint64_t hit_voxel_hash(const std::vector<SsvHit>& hits);
+double median(std::vector<double> v);
+
+}  // namespace ssv

@@ -1,0 +1,75 @@
+// The GL compute tracer (on Mesa llvmpipe here) and the C++ reference tracer find the
+// same voxel, at the same t, through the same face, for every pixel, every format and
+// several cameras; shading differs by float rounding only.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "raytrace/gl/gl_context.h"
+#include "raytrace/render/render.h"
+#include "raytrace/render/render_gl.h"
+#include "builders/mesh/scene_load.h"
+#include "builders/voxelize/voxelize.h"
+#include "structures/encode_all.h"
+
+namespace ssv {
+namespace {
+
+std::vector<Structure> scene_structures(const std::string& name, int levels) {
+  const TriangleSoup soup = make_procedural_scene(name);
+  std::array<double, 3> lo, hi;
+  soup.bounds(lo, hi);
+  const GridSpec g = grid_for_bounds(lo, hi, levels);
+  StructureRequest req;
+  req.formats = {Format::kSvdag, Format::kEsvdag, Format::kUssvdag, Format::kSsvdag};
+  Reducer red(reduce_options_for(req, levels));
+  voxelize(soup, g, 2, [&](std::span<const Brick> b) { red.consume(b); });
+  const auto r = red.finish();
+  return encode_all(r, EncodeInput{g, r.svo.voxels}, req);
+}
+
+TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
+  std::string why;
+  ASSERT_TRUE(gl::GlContext::available(&why)) << why;
+  int compared = 0;
+  for (const char* scene : {"plant", "atrium"}) {
+    const auto structures = scene_structures(scene, 8);
+    for (const Structure& s : structures)
+      for (const std::string cam : {"overview", "top", "inside"}) {
+        RenderRequest req;
+        req.width = 96;
+        req.height = 64;
+        req.threads = 2;
+        req.view = named_view(std::string("proc:") + scene, cam);
+        const RenderOutput c = render_cpu(s, req);
+        const RenderOutput g = render_gl(s, req);
+        ASSERT_EQ(c.hits.size(), g.hits.size());
+        size_t hits = 0, colour_off = 0;
+        for (size_t i = 0; i < c.hits.size(); ++i) {
+          const SsvHit &a = c.hits[i], &b = g.hits[i];
+          ASSERT_EQ(a.hit, b.hit) << format_name(s.info().format) << " " << scene << "/" << cam << " pixel " << i;
+          if (!a.hit) continue;
+          ++hits;
+          ASSERT_EQ(a.x, b.x) << i;
+          ASSERT_EQ(a.y, b.y) << i;
+          ASSERT_EQ(a.z, b.z) << i;
+          ASSERT_EQ(a.t, b.t) << i;
+          ASSERT_EQ(a.axis, b.axis) << i;
+          int worst = 0;
+          for (int k = 0; k < 3; ++k)
+            worst = std::max(worst, std::abs(int(c.rgba[i] >> (8 * k) & 0xFF) - int(g.rgba[i] >> (8 * k) & 0xFF)));
+          colour_off += worst > 3;
+        }
+        EXPECT_EQ(hit_voxel_hash(c.hits), hit_voxel_hash(g.hits));
+        EXPECT_GT(hits, c.hits.size() / 10) << scene << "/" << cam << ": too few hits to compare";
+        EXPECT_LE(colour_off, c.hits.size() / 100) << scene << "/" << cam;
+        EXPECT_FALSE(g.bound_reached);
+        EXPECT_EQ(c.shadow_rays, g.shadow_rays);
+        ++compared;
+      }
+  }
+  EXPECT_EQ(compared, 24);
+}
+
+}  // namespace
+}  // namespace ssv
