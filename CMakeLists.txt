@@ -27,6 +27,8 @@ find_package(libzip CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 # Headless GL 4.5 for the ray tracer: GLVND's libOpenGL (every 4.5 core entry point) + libEGL.
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+# Embree 3: exact triangle ray casting, the reference for the voxel tracer's accuracy.
+find_package(embree 3 CONFIG REQUIRED)
 
 # Git revision baked into every result record, refreshed at each build.
 set(SSVDAG_VERSION_CPP ${CMAKE_BINARY_DIR}/generated/ssvdag_version.cpp)
@@ -62,7 +64,7 @@ add_dependencies(ssvdag_core ssvdag_version)
 target_include_directories(ssvdag_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_options(ssvdag_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(ssvdag_core PUBLIC Threads::Threads glm::glm nlohmann_json::nlohmann_json
-  OpenMeshCore ZLIB::ZLIB libzip::zip OpenSSL::Crypto OpenGL::OpenGL OpenGL::EGL)
+  OpenMeshCore ZLIB::ZLIB libzip::zip OpenSSL::Crypto OpenGL::OpenGL OpenGL::EGL embree)
 # OpenMesh's headers trip -Wextra; keep them as system headers.
 get_target_property(_om_inc OpenMeshCore INTERFACE_INCLUDE_DIRECTORIES)
 if(_om_inc)
@@ -72,7 +74,10 @@ endif()
 add_executable(ssvdag cmd/ssvdag_main.cpp)
 file(GLOB SSVDAG_CMD_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cmd/cmd_*.cpp)
 target_sources(ssvdag PRIVATE ${SSVDAG_CMD_SOURCES})
-target_link_libraries(ssvdag PRIVATE ssvdag_core CLI11::CLI11)
+# The interactive viewer (cmd/cmd_view.cpp) opens a GLFW window; only the executable links
+# GLFW, so ssvdag_core stays headless.
+find_package(glfw3 CONFIG REQUIRED)
+target_link_libraries(ssvdag PRIVATE ssvdag_core CLI11::CLI11 glfw)
 target_compile_options(ssvdag PRIVATE -Wall -Wextra)
 
 if(SSVDAG_BUILD_TESTS)

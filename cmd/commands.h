@@ -15,5 +15,7 @@ Action add_build(CLI::App& app);
 Action add_verify(CLI::App& app);
 Action add_stats(CLI::App& app);
 Action add_render(CLI::App& app);
+Action add_view(CLI::App& app);
+Action add_accuracy(CLI::App& app);
 
 }  // namespace ssv::cmd

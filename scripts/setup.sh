@@ -15,6 +15,10 @@ pkgs=(
   # Headless OpenGL 4.5 through EGL (GLVND libEGL/libOpenGL + headers); Mesa's EGL and
   # llvmpipe, so GL works with no GPU and no X (the NVIDIA driver brings its own EGL).
   libegl-dev libopengl-dev libegl-mesa0 libgl1-mesa-dri
+  # The interactive viewer (ssvdag view): GLFW windows; Xvfb runs its test with no display.
+  libglfw3-dev xvfb xauth
+  # Exact triangle ray casting, the reference of the voxel tracer's accuracy.
+  libembree-dev
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -241,7 +241,8 @@ void validate_structure(const Structure& s) {
   if (info.nodes_per_level.size() != size_t(info.levels)) bad(s, "node counts per level missing");
   switch (info.format) {
     case Format::kSvo: return validate_svo(s);
-    case Format::kSvdag: return validate_svdag(s, false);
+    case Format::kSvdag:
+    case Format::kPointerSvo: return validate_svdag(s, false);
     case Format::kUssvdag: return validate_svdag(s, true);
     case Format::kEsvdag: return validate_compact(s, false);
     case Format::kSsvdag: return validate_compact(s, true);
@@ -252,7 +253,8 @@ void validate_structure(const Structure& s) {
 void decode_bricks(const Structure& s, const BrickSink& sink) {
   switch (s.info().format) {
     case Format::kSvo: return decode_svo(s, sink);
-    case Format::kSvdag: return decode_dag<SvdagFormat>(s, sink);
+    case Format::kSvdag:
+    case Format::kPointerSvo: return decode_dag<SvdagFormat>(s, sink);
     case Format::kUssvdag: return decode_dag<UssvdagFormat>(s, sink);
     case Format::kEsvdag: return decode_dag<EsvdagFormat>(s, sink);
     case Format::kSsvdag: return decode_dag<SsvdagFormat>(s, sink);

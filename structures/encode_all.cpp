@@ -15,6 +15,7 @@ ReduceOptions reduce_options_for(const StructureRequest& req, int levels) {
   o.symmetric = has(Format::kUssvdag) || has(Format::kSsvdag);
   o.sym_matching = req.matching;
   o.svo_stream = has(Format::kSvo);
+  o.tree = has(Format::kPointerSvo);
   return o;
 }
 
@@ -27,6 +28,7 @@ std::vector<Structure> encode_all(const Reducer::Result& r, const EncodeInput& i
       case Format::kUssvdag: out.push_back(encode_ussvdag(*r.sym, in)); break;
       case Format::kEsvdag: out.push_back(encode_esvdag(*r.plain, in, req.encode)); break;
       case Format::kSsvdag: out.push_back(encode_ssvdag(*r.sym, in, req.encode)); break;
+      case Format::kPointerSvo: out.push_back(encode_pointer_svo(*r.tree, in)); break;
     }
   }
   return out;

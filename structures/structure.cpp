@@ -9,6 +9,7 @@ const char* format_name(Format f) {
     case Format::kUssvdag: return "ussvdag";
     case Format::kEsvdag: return "esvdag";
     case Format::kSsvdag: return "ssvdag";
+    case Format::kPointerSvo: return "psvo";
   }
   return "?";
 }
@@ -16,6 +17,7 @@ const char* format_name(Format f) {
 std::optional<Format> parse_format(const std::string& name) {
   for (Format f : kAllFormats)
     if (name == format_name(f)) return f;
+  if (name == format_name(Format::kPointerSvo)) return Format::kPointerSvo;
   return std::nullopt;
 }
 

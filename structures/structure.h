@@ -13,10 +13,12 @@
 
 namespace ssv {
 
-enum class Format : uint32_t { kSvo = 1, kSvdag = 2, kUssvdag = 3, kEsvdag = 4, kSsvdag = 5 };
+// kPointerSvo is the trace baseline: the SVO with pointers, i.e. the SVDAG layout over
+// the unmerged tree. It is not one of the five compared structures (kAllFormats).
+enum class Format : uint32_t { kSvo = 1, kSvdag = 2, kUssvdag = 3, kEsvdag = 4, kSsvdag = 5, kPointerSvo = 6 };
 inline constexpr Format kAllFormats[] = {Format::kSvo, Format::kSvdag, Format::kEsvdag, Format::kUssvdag,
                                          Format::kSsvdag};
-const char* format_name(Format f);  // "svo", "svdag", ...
+const char* format_name(Format f);  // "svo", "svdag", ..., "psvo"
 std::optional<Format> parse_format(const std::string& name);
 bool format_is_symmetric(Format f);  // USSVDAG, SSVDAG
 bool format_is_compact(Format f);    // ESVDAG, SSVDAG

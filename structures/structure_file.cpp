@@ -84,7 +84,7 @@ Structure load_structure(const std::filesystem::path& path) {
            std::to_string(kStructureFileVersion) + ")");
   StructureInfo info;
   const uint32_t format = r.get<uint32_t>();
-  if (format < 1 || format > 5) r.fail("unknown format code " + std::to_string(format));
+  if (format < 1 || format > 6) r.fail("unknown format code " + std::to_string(format));
   info.format = Format(format);
   const uint32_t levels = r.get<uint32_t>();
   if (levels < uint32_t(kMinLevels) || levels > uint32_t(kMaxLevels)) r.fail("levels " + std::to_string(levels) + " out of range");

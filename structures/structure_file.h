@@ -4,7 +4,7 @@
 //   offset  size  field
 //        0     8  magic "SSVDAGS\0"
 //        8     4  version (1)
-//       12     4  format (structures/structure.h: 1 svo .. 5 ssvdag)
+//       12     4  format (structures/structure.h: 1 svo .. 5 ssvdag, 6 psvo)
 //       16     4  levels L
 //       20     4  flags: bits 0-1 matching, bit 2 ordering (1 = refs-per-word),
 //                 bit 3 pointer compaction on

@@ -187,7 +187,9 @@ struct OpenNode {
 template <bool Sym>
 class Reducer::Builder {
  public:
-  Builder(int levels, Matching m) : L_(levels), matching_(m), lv_(size_t(levels)), tables_(size_t(levels)),
+  // merge == false keeps every node distinct: the unmerged tree.
+  Builder(int levels, Matching m, bool merge = true)
+      : L_(levels), matching_(m), merge_(merge), lv_(size_t(levels)), tables_(size_t(levels)),
                                      open_(size_t(std::max(levels - 2, 0))), open_count_(open_.size(), 0) {
     leaf_id_.fill(-1);
   }
@@ -233,6 +235,7 @@ class Reducer::Builder {
 
   ChildRef brick(uint64_t bits) {
     bool found;
+    if (!merge_) return brick_generic(bits);
     if constexpr (!Sym) {
       const size_t slot = cache_.find(bits, &found);
       if (found) return {uint32_t(cache_.value(slot)), 0};
@@ -265,7 +268,8 @@ class Reducer::Builder {
       tag = e.transform;
       stab = matching_ == Matching::kPaper ? sym::axis_generated(e.stabilizer) : e.stabilizer;
     }
-    int32_t& id = leaf_id_[key];
+    int32_t fresh = -1;
+    int32_t& id = merge_ ? leaf_id_[key] : fresh;
     if (id < 0) {
       DagLevel& l = lv_[size_t(L_ - 1)];
       id = int32_t(l.size());
@@ -283,6 +287,7 @@ class Reducer::Builder {
       key[0] = mask;
       for (unsigned s = 0; s < 8; ++s)
         if (mask >> s & 1u) key[n++] = kids[s].id;
+      if (!merge_) return {append(lv_[size_t(l)], key.data(), n), 0};
       return {tables_[size_t(l)].intern(lv_[size_t(l)], key.data(), n, 1, false), 0};
     } else {
       const DagLevel& below = lv_[size_t(l + 1)];
@@ -330,6 +335,14 @@ class Reducer::Builder {
     }
   }
 
+  static uint32_t append(DagLevel& level, const uint32_t* key, size_t n) {
+    if (level.first.size() >= 0xFFFFFFFEu || level.words.size() + n > 0xFFFFFFFFu)
+      throw LimitError("a tree level exceeds 2^32 nodes or words");
+    level.first.push_back(uint32_t(level.words.size()));
+    level.words.insert(level.words.end(), key, key + n);
+    return uint32_t(level.first.size() - 1);
+  }
+
   void insert(int l, uint64_t prefix, unsigned slot, ChildRef c) {
     OpenNode& o = open_[size_t(l)];
     if (open_count_[size_t(l)] && o.prefix != prefix) flush(l);
@@ -355,6 +368,7 @@ class Reducer::Builder {
 
   int L_;
   Matching matching_;
+  bool merge_;
   std::vector<DagLevel> lv_;
   std::vector<NodeTable> tables_;
   std::vector<OpenNode> open_;
@@ -423,6 +437,7 @@ Reducer::Reducer(const ReduceOptions& opt) : opt_(opt) {
     throw UsageError("reducer: symmetric graph needs exact or paper matching");
   if (opt.plain) plain_ = std::make_unique<Builder<false>>(opt.levels, Matching::kIdentity);
   if (opt.symmetric) sym_ = std::make_unique<Builder<true>>(opt.levels, opt.sym_matching);
+  if (opt.tree) tree_ = std::make_unique<Builder<false>>(opt.levels, Matching::kIdentity, false);
   svo_ = std::make_unique<SvoCounter>(opt.levels, opt.svo_stream);
 }
 
@@ -440,6 +455,7 @@ void Reducer::consume(std::span<const Brick> bricks) {
   svo_->consume(bricks);
   if (plain_) plain_->consume(bricks);
   if (sym_) sym_->consume(bricks);
+  if (tree_) tree_->consume(bricks);
 }
 
 Reducer::Result Reducer::finish() {
@@ -460,6 +476,14 @@ Reducer::Result Reducer::finish() {
     d.root_ = plain_->root();
     d.matching_ = Matching::kIdentity;
     r.plain = std::move(d);
+  }
+  if (tree_) {
+    tree_->finish();
+    PlainDag d;
+    d.levels_ = std::move(tree_->levels());
+    d.root_ = tree_->root();
+    d.matching_ = Matching::kIdentity;
+    r.tree = std::move(d);
   }
   if (sym_) {
     sym_->finish();

@@ -41,6 +41,7 @@ struct ReduceOptions {
   bool symmetric = true;                  // build the SymDag
   Matching sym_matching = Matching::kExact;
   bool svo_stream = false;                // keep the pointerless SVO bytes
+  bool tree = false;                      // also keep the unmerged tree (pointer-SVO baseline)
 };
 
 class Reducer {
@@ -58,6 +59,7 @@ class Reducer {
     std::optional<SymDag> sym;
     SvoCounts svo;
     std::optional<SvoStream> svo_stream;
+    std::optional<PlainDag> tree;  // every node distinct: the SVO with pointers
   };
   // Closes the open nodes and computes reference counts. Throws InputError when no voxel
   // was consumed.
@@ -70,6 +72,7 @@ class Reducer {
   ReduceOptions opt_;
   std::unique_ptr<Builder<false>> plain_;
   std::unique_ptr<Builder<true>> sym_;
+  std::unique_ptr<Builder<false>> tree_;
   std::unique_ptr<SvoCounter> svo_;
   uint64_t last_code_ = 0;
   bool any_ = false;

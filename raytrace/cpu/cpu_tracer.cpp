@@ -54,7 +54,8 @@ void trace_range(const Structure& s, std::span<const SsvRay> rays, SsvHit* out) 
 
 void dispatch(const Structure& s, std::span<const SsvRay> rays, SsvHit* out) {
   switch (s.info().format) {
-    case Format::kSvdag: return trace_range<SvdagFormat>(s, rays, out);
+    case Format::kSvdag:
+    case Format::kPointerSvo: return trace_range<SvdagFormat>(s, rays, out);
     case Format::kUssvdag: return trace_range<UssvdagFormat>(s, rays, out);
     case Format::kEsvdag: return trace_range<EsvdagFormat>(s, rays, out);
     case Format::kSsvdag: return trace_range<SsvdagFormat>(s, rays, out);

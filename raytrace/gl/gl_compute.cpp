@@ -400,26 +400,29 @@ std::vector<std::uint32_t> StorageBuffer::read(std::size_t word_offset, std::siz
 
 TimerQuery::TimerQuery() {
   require_current("creating a timer query");
-  glCreateQueries(GL_TIME_ELAPSED, 1, &id_);
+  glCreateQueries(GL_TIME_ELAPSED, 1, &ids_[0]);
+  glCreateQueries(GL_TIMESTAMP, 2, &ids_[1]);
   check_error("creating a timer query");
 }
 
-TimerQuery::~TimerQuery() {
-  if (!id_ || !has_current_context()) return;
+void TimerQuery::destroy() {
+  if (!ids_[0] || !has_current_context()) return;
   if (running_) glEndQuery(GL_TIME_ELAPSED);
-  glDeleteQueries(1, &id_);
+  glDeleteQueries(3, ids_.data());
+  ids_ = {};
 }
 
+TimerQuery::~TimerQuery() { destroy(); }
+
 TimerQuery::TimerQuery(TimerQuery&& o) noexcept
-    : id_(std::exchange(o.id_, 0)), running_(std::exchange(o.running_, false)), ended_(std::exchange(o.ended_, false)) {}
+    : ids_(std::exchange(o.ids_, {})),
+      running_(std::exchange(o.running_, false)),
+      ended_(std::exchange(o.ended_, false)) {}
 
 TimerQuery& TimerQuery::operator=(TimerQuery&& o) noexcept {
   if (this != &o) {
-    if (id_ && has_current_context()) {
-      if (running_) glEndQuery(GL_TIME_ELAPSED);
-      glDeleteQueries(1, &id_);
-    }
-    id_ = std::exchange(o.id_, 0);
+    destroy();
+    ids_ = std::exchange(o.ids_, {});
     running_ = std::exchange(o.running_, false);
     ended_ = std::exchange(o.ended_, false);
   }
@@ -429,7 +432,8 @@ TimerQuery& TimerQuery::operator=(TimerQuery&& o) noexcept {
 void TimerQuery::begin() {
   require_current("timer query begin");
   if (running_) throw GpuError("timer query begun twice");
-  glBeginQuery(GL_TIME_ELAPSED, id_);
+  glQueryCounter(ids_[1], GL_TIMESTAMP);
+  glBeginQuery(GL_TIME_ELAPSED, ids_[0]);
   check_error("timer query begin (is another GL_TIME_ELAPSED query running?)");
   running_ = true;
   ended_ = false;
@@ -439,6 +443,7 @@ void TimerQuery::end() {
   require_current("timer query end");
   if (!running_) throw GpuError("timer query ended without begin");
   glEndQuery(GL_TIME_ELAPSED);
+  glQueryCounter(ids_[2], GL_TIMESTAMP);
   running_ = false;
   ended_ = true;
   check_error("timer query end");
@@ -447,18 +452,31 @@ void TimerQuery::end() {
 bool TimerQuery::ready() const {
   if (!ended_) return false;
   require_current("timer query");
-  GLuint avail = GL_FALSE;
-  glGetQueryObjectuiv(id_, GL_QUERY_RESULT_AVAILABLE, &avail);
-  return avail == GL_TRUE;
+  for (std::uint32_t id : ids_) {
+    GLuint avail = GL_FALSE;
+    glGetQueryObjectuiv(id, GL_QUERY_RESULT_AVAILABLE, &avail);
+    if (avail != GL_TRUE) return false;
+  }
+  return true;
 }
 
 std::uint64_t TimerQuery::elapsed_ns() const {
   require_current("timer query result");
   if (!ended_) throw GpuError("timer query result requested before end()");
   GLuint64 ns = 0;
-  glGetQueryObjectui64v(id_, GL_QUERY_RESULT, &ns);
+  glGetQueryObjectui64v(ids_[0], GL_QUERY_RESULT, &ns);
   check_error("timer query result");
   return ns;
+}
+
+std::uint64_t TimerQuery::timestamp_ns() const {
+  require_current("timer query result");
+  if (!ended_) throw GpuError("timer query result requested before end()");
+  GLuint64 t0 = 0, t1 = 0;
+  glGetQueryObjectui64v(ids_[1], GL_QUERY_RESULT, &t0);
+  glGetQueryObjectui64v(ids_[2], GL_QUERY_RESULT, &t1);
+  check_error("timer query result");
+  return t1 > t0 ? t1 - t0 : 0;
 }
 
 }  // namespace ssv::gl

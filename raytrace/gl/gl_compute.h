@@ -120,8 +120,11 @@ class StorageBuffer {
   std::size_t words_ = 0;
 };
 
-// One GL_TIME_ELAPSED query: GPU time between begin() and end(), in nanoseconds.
-// Only one can be running at a time (a GL rule).
+// GPU time between begin() and end(), in nanoseconds, measured two ways at once:
+// a GL_TIME_ELAPSED query (elapsed_ns) and a pair of GL_TIMESTAMP queries issued by
+// glQueryCounter just outside it (timestamp_ns). Both agree on hardware drivers; Mesa
+// llvmpipe (22.3) reports about 1 ns of GL_TIME_ELAPSED for compute dispatches, and only
+// timestamp_ns measures there. Only one can be running at a time (a GL rule).
 class TimerQuery {
  public:
   TimerQuery();
@@ -133,16 +136,19 @@ class TimerQuery {
 
   void begin();
   void end();
-  bool ready() const;                // the result is available without waiting
-  std::uint64_t elapsed_ns() const;  // waits for the result
+  bool ready() const;                  // both results available without waiting
+  std::uint64_t elapsed_ns() const;    // GL_TIME_ELAPSED; waits for the result
+  std::uint64_t timestamp_ns() const;  // GL_TIMESTAMP end - begin; waits for the result
 
  private:
-  std::uint32_t id_ = 0;
+  void destroy();
+  std::array<std::uint32_t, 3> ids_{};  // time elapsed, timestamp at begin, at end
   bool running_ = false;
   bool ended_ = false;
 };
 
-// GPU time of the GL work issued by f(), in nanoseconds (waits for it to finish).
+// GL_TIME_ELAPSED of the GL work issued by f(), in nanoseconds (waits for it to
+// finish). On llvmpipe use a TimerQuery and its timestamp_ns() instead.
 template <class F>
 std::uint64_t gpu_time_ns(F&& f) {
   TimerQuery q;

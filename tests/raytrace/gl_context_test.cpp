@@ -9,6 +9,7 @@
 #include <GL/glcorearb.h>
 
 #include <iostream>
+#include <memory>
 #include <numeric>
 #include <optional>
 
@@ -154,10 +155,10 @@ TEST_F(GlTest, BufferOverTheStorageBlockLimitIsRefused) {
                                          " bytes exceeds the driver's shader storage block limit of " +
                                          std::to_string(limit) + " bytes");
   }
-  if (limit <= (std::int64_t(1) << 28)) {  // a real buffer, where that is affordable
-    std::vector<std::uint32_t> big(std::size_t(limit) / 4 + 1);
-    EXPECT_THROW(StorageBuffer b(big), GpuError);
-  }
+  // The constructor refuses before reading the data: the pages are never touched.
+  const std::size_t words = std::size_t(limit) / 4 + 1;
+  std::unique_ptr<std::uint32_t[]> big(new std::uint32_t[words]);
+  EXPECT_THROW(StorageBuffer b(std::span<const std::uint32_t>(big.get(), words)), GpuError);
 }
 
 TEST_F(GlTest, SyntaxErrorThrowsWithTheCompileLogAndLine) {
@@ -229,8 +230,17 @@ TEST_F(GlTest, TimerQueryMeasuresADispatch) {
   prog.dispatch(groups.x, groups.y, groups.z);
   q.end();
   EXPECT_GT(q.elapsed_ns(), 0u);
+  EXPECT_GT(q.timestamp_ns(), 0u);
   EXPECT_TRUE(q.ready());
-  std::cout << "dispatch of " << extent.x * extent.y * extent.z << " invocations: " << ns << " ns\n";
+  EXPECT_THROW(q.end(), GpuError);
+  // Only one GL_TIME_ELAPSED query may run at a time.
+  TimerQuery q2;
+  q.begin();
+  EXPECT_THROW(q2.begin(), GpuError);
+  q.end();
+  std::cout << "dispatch of " << extent.x * extent.y * extent.z << " invocations: GL_TIME_ELAPSED " << ns
+            << " ns; second run GL_TIME_ELAPSED " << q.elapsed_ns() << " ns, GL_TIMESTAMP span " << q.timestamp_ns()
+            << " ns\n";
 }
 
 TEST(GlNoContext, CallsWithoutACurrentContextThrow) {

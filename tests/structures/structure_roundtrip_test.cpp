@@ -99,3 +99,19 @@ TEST(CompactLayout, SymmetryNeverCostsNodesOrBytes) {
 
 }  // namespace
 }  // namespace ssv
+
+namespace ssv {
+namespace {
+
+TEST(PointerSvo, IsTheUnmergedTreeAndLossless) {
+  const auto codes = test::make_grid(test::GridKind::kRepeatedMirrored, 6, 4);
+  const auto b = build(codes, 6, Format::kPointerSvo, Matching::kExact);
+  const auto svo = build(codes, 6, Format::kSvo, Matching::kExact);
+  EXPECT_EQ(b.structures[0].info().nodes_per_level, svo.structures[0].info().nodes_per_level);
+  EXPECT_EQ(decode_codes(b.structures[0]), b.codes);
+  const auto dag = build(codes, 6, Format::kSvdag, Matching::kExact);
+  EXPECT_LT(dag.structures[0].info().nodes(), b.structures[0].info().nodes());
+}
+
+}  // namespace
+}  // namespace ssv

@@ -1,0 +1,189 @@
+#include "raytrace/render/gl_frame.h"
+
+#include <cstring>
+#include <string>
+
+#include "common/errors.h"
+#include "structures/common/glsl_source.h"
+
+namespace ssv {
+namespace {
+
+constexpr uint32_t kGroup = GlFrameRenderer::kGroup;
+
+const char* layout_prefix(Format f) {
+  switch (f) {
+    case Format::kSvdag:
+    case Format::kPointerSvo: return "svdag";
+    case Format::kUssvdag: return "ussvdag";
+    case Format::kEsvdag: return "esvdag";
+    case Format::kSsvdag: return "ssvdag";
+    case Format::kSvo: break;
+  }
+  throw UsageError("the pointerless SVO is storage-only and is not traced");
+}
+
+// #version, the shims, the buffers, the format's layout header and its bindings to the
+// format interface, then the generic traversal (and, for the shading pass, shade.h).
+std::string program_source(Format f, bool shading) {
+  const std::string p = layout_prefix(f);
+  std::string s =
+      "#version 450 core\n"
+      "layout(local_size_x = " + std::to_string(kGroup) + ") in;\n"
+      "#define SSV_PRECISE precise\n"
+      "#define SSV_INF uintBitsToFloat(0x7F800000u)\n"
+      "#define SSV_TFUNC\n"
+      "layout(std430, binding = 0) readonly buffer SsvWords { uint ssv_words[]; };\n";
+  s += inline_embedded("raytrace/shaders/trace_types.h");
+  s += "layout(std430, binding = 1) readonly buffer SsvRays { SsvRay ssv_rays[]; };\n"
+       "layout(std430, binding = 2) buffer SsvHits { SsvHit ssv_hits[]; };\n"
+       "layout(std430, binding = 3) buffer SsvRgba { uint ssv_rgba[]; };\n"
+       "uniform uint u_levels;\n"
+       "uniform uint u_count;\n";
+  s += inline_embedded("structures/" + p + "/" + p + "_layout.h");
+  s += "#define FMT_ROOT(b) " + p + "_root(b)\n"
+       "#define FMT_ROOT_TAG(b) " + p + "_root_tag(b)\n"
+       "#define FMT_CHILD_MASK(b, l, n) " + p + "_child_mask(b, l, n)\n"
+       "#define FMT_CHILD(b, l, n, s, t) " + p + "_child(b, l, n, s, t)\n"
+       "#define FMT_LEAF(b, n, lo, hi) " + p + "_leaf(b, n, lo, hi)\n";
+  s += inline_embedded("raytrace/shaders/traverse.h");
+  if (!shading) {
+    s += "void main() {\n"
+         "  uint i = gl_GlobalInvocationID.x;\n"
+         "  if (i >= u_count) return;\n"
+         "  ssv_hits[i] = ssv_trace(0u, u_levels, ssv_rays[i]);\n"
+         "}\n";
+    return s;
+  }
+  s += "uniform uint u_width;\n"
+       "uniform uint u_height;\n"
+       "uniform uint u_shadows;\n"
+       "uniform vec3 u_origin;\n"
+       "uniform vec3 u_light;\n"
+       "uint g_lit;\n"
+       "#define SSV_T(i) (ssv_hits[i].hit != 0u ? ssv_hits[i].t : -1.0)\n"
+       "#define SSV_D(i, a) ((a) == 0 ? ssv_rays[i].dx : ((a) == 1 ? ssv_rays[i].dy : ssv_rays[i].dz))\n"
+       "#define SSV_AXIS(i) ssv_hits[i].axis\n"
+       "#define SSV_LIT(i) g_lit\n";
+  s += inline_embedded("raytrace/shaders/shade.h");
+  s += "void main() {\n"
+       "  uint i = gl_GlobalInvocationID.x;\n"
+       "  if (i >= u_count) return;\n"
+       "  SsvHit h = ssv_hits[i];\n"
+       "  g_lit = 1u;\n"
+       "  if (u_shadows != 0u && h.hit != 0u && h.axis < 3u) {\n"
+       "    SsvRay r = ssv_shadow_ray(ssv_rays[i], h.t, h.axis, u_light.x, u_light.y, u_light.z);\n"
+       "    g_lit = ssv_trace(0u, u_levels, r).hit != 0u ? 0u : 1u;\n"
+       "  }\n"
+       "  ssv_rgba[i] = ssv_shade(i % u_width, i / u_width, u_width, u_height, u_origin.x, u_origin.y, u_origin.z,\n"
+       "                         u_light.x, u_light.y, u_light.z);\n"
+       "}\n";
+  return s;
+}
+
+static_assert(sizeof(SsvRay) == 40 && sizeof(SsvHit) == 32, "std430 layouts of SsvRay/SsvHit");
+constexpr size_t kRayWords = sizeof(SsvRay) / 4, kHitWords = sizeof(SsvHit) / 4;
+
+uint32_t checked_pixels(int width, int height) {
+  if (width <= 0 || height <= 0) throw UsageError("image size must be positive");
+  const uint64_t n = uint64_t(width) * uint64_t(height);
+  if (n > uint64_t(UINT32_MAX) - kGroup) throw UsageError("image of " + std::to_string(n) + " pixels: too large");
+  return uint32_t(n);
+}
+
+// Validates the format before any GL work, so an untraced format is a usage error.
+Format traced_format(const Structure& s) {
+  layout_prefix(s.info().format);
+  return s.info().format;
+}
+
+bool same_rays(const View& a, const View& b) {
+  return a.eye == b.eye && a.target == b.target && a.up == b.up && a.fov_y_deg == b.fov_y_deg;
+}
+
+}  // namespace
+
+void check_gl_traceable(Format f) { layout_prefix(f); }
+
+GlFrameRenderer::GlFrameRenderer(const Structure& s, int width, int height)
+    : format_(traced_format(s)),
+      levels_(s.info().levels),
+      grid_(s.info().grid),
+      width_(width),
+      height_(height),
+      trace_(program_source(format_, false), std::string(format_name(format_)) + " primary rays"),
+      shade_(program_source(format_, true), std::string(format_name(format_)) + " shadows and shading"),
+      // Uploaded once: the structure stays on the GPU for every frame.
+      words_(s.words()),
+      rays_(gl::StorageBuffer::zeros(size_t(checked_pixels(width, height)) * kRayWords)),
+      hits_(gl::StorageBuffer::zeros(size_t(pixels()) * kHitWords)),
+      rgba_(gl::StorageBuffer::zeros(pixels())) {
+  for (auto* p : {&trace_, &shade_}) {
+    p->set("u_levels", uint32_t(levels_));
+    p->set("u_count", pixels());
+  }
+  shade_.set("u_width", uint32_t(width_));
+  shade_.set("u_height", uint32_t(height_));
+}
+
+void GlFrameRenderer::resize(int width, int height) {
+  if (width == width_ && height == height_) return;
+  const uint32_t n = checked_pixels(width, height);
+  // Allocate first: on failure the renderer keeps its old size.
+  auto rays = gl::StorageBuffer::zeros(size_t(n) * kRayWords);
+  auto hits = gl::StorageBuffer::zeros(size_t(n) * kHitWords);
+  auto rgba = gl::StorageBuffer::zeros(n);
+  rays_ = std::move(rays);
+  hits_ = std::move(hits);
+  rgba_ = std::move(rgba);
+  width_ = width;
+  height_ = height;
+  rays_valid_ = false;
+  for (auto* p : {&trace_, &shade_}) p->set("u_count", n);
+  shade_.set("u_width", uint32_t(width_));
+  shade_.set("u_height", uint32_t(height_));
+}
+
+bool GlFrameRenderer::upload_rays(const View& v) {
+  if (rays_valid_ && same_rays(v, rays_view_)) return false;
+  const auto rays = primary_rays(v, grid_, width_, height_);
+  rays_.upload({reinterpret_cast<const uint32_t*>(rays.data()), rays.size() * kRayWords});
+  rays_view_ = v;
+  rays_valid_ = true;
+  return true;
+}
+
+void GlFrameRenderer::prepare(const View& v, bool shadows) {
+  upload_rays(v);
+  const auto origin = view_origin_grid(v, grid_);
+  const auto light = view_light_grid(v, grid_);
+  shade_.set("u_shadows", uint32_t(shadows));
+  shade_.set("u_origin", glm::vec3(origin[0], origin[1], origin[2]));
+  shade_.set("u_light", glm::vec3(light[0], light[1], light[2]));
+  words_.bind(0);
+  rays_.bind(1);
+  hits_.bind(2);
+  rgba_.bind(3);
+}
+
+void GlFrameRenderer::dispatch() const {
+  const uint32_t groups = (pixels() + kGroup - 1) / kGroup;
+  trace_.dispatch(groups);
+  shade_.dispatch(groups);
+}
+
+void GlFrameRenderer::render(const View& v, bool shadows) {
+  prepare(v, shadows);
+  dispatch();
+}
+
+std::vector<uint32_t> GlFrameRenderer::rgba() const { return rgba_.read(); }
+
+std::vector<SsvHit> GlFrameRenderer::hits() const {
+  const auto w = hits_.read();
+  std::vector<SsvHit> out(pixels());
+  std::memcpy(out.data(), w.data(), size_t(pixels()) * sizeof(SsvHit));
+  return out;
+}
+
+}  // namespace ssv

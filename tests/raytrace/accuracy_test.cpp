@@ -1,0 +1,116 @@
+// The voxel tracer against the exact mesh (Embree): on a smooth closed surface the depth
+// error in scene-diagonal units halves with each level, and hit/miss agree almost
+// everywhere; plus the Embree scene's own geometry and the comparison's bookkeeping.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "builders/mesh/scene_load.h"
+#include "raytrace/accuracy/accuracy.h"
+#include "raytrace/accuracy/embree_scene.h"
+
+namespace ssv {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+SsvRay grid_ray(float ox, float oy, float oz, float dx, float dy, float dz) {
+  SsvRay r;
+  r.ox = ox, r.oy = oy, r.oz = oz, r.dx = dx, r.dy = dy, r.dz = dz;
+  r.ix = 1.0f / dx, r.iy = 1.0f / dy, r.iz = 1.0f / dz;
+  r.tmax = kInf;
+  return r;
+}
+
+// One square in world space [0,2]^2 at z = 1, with a point at z = 0 and z = 2 so the
+// root cube is [0,2]^3 (centred on the bounds, side = largest extent).
+TriangleSoup square_soup() {
+  TriangleSoup s;
+  s.vertices = {{0, 0, 1}, {2, 0, 1}, {2, 2, 1}, {0, 2, 1}, {1, 1, 0}, {1, 1, 2}};
+  s.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 4, 5}};  // the last one is degenerate (keeps the bounds)
+  return s;
+}
+
+TEST(EmbreeScene, HitsTheMeshInGridSpaceWithTheRaysParameter) {
+  const TriangleSoup soup = square_soup();
+  std::array<double, 3> lo, hi;
+  soup.bounds(lo, hi);
+  const GridSpec g = grid_for_bounds(lo, hi, 4);  // 16 voxels over 2 world units: z = 1 is grid z = 8
+  const EmbreeScene scene(soup, g, 1);
+  EXPECT_EQ(scene.triangles(), 3u);
+  const std::vector<SsvRay> rays = {grid_ray(4, 5, -2, 0, 0, 1),     // hits at z = 8: t = 10
+                                    grid_ray(4, 5, -2, 0, 0, 0.5f),  // half speed: t = 20
+                                    grid_ray(4, 5, 20, 0, 0, -3),    // from above: t = 4
+                                    grid_ray(20, 5, -2, 0, 0, 1),    // beside the square
+                                    grid_ray(4, 5, -2, 0, 0, -1)};   // away from it
+  for (EmbreeMode mode : {EmbreeMode::kSingle, EmbreeMode::kPacket16}) {
+    const auto t = scene.intersect(rays, 2, 2, mode);
+    ASSERT_EQ(t.size(), rays.size());
+    EXPECT_NEAR(t[0], 10.0f, 1e-4f) << embree_mode_name(mode);
+    EXPECT_NEAR(t[1], 20.0f, 1e-4f);
+    EXPECT_NEAR(t[2], 4.0f, 1e-4f);
+    EXPECT_EQ(t[3], kInf);
+    EXPECT_EQ(t[4], kInf);
+  }
+}
+
+TEST(Accuracy, CompareHitsCountsAndMeasuresAlongTheRay) {
+  std::vector<SsvRay> rays(5, grid_ray(0, 0, 0, 3, 0, 4));  // |d| = 5
+  std::vector<SsvHit> v(5);
+  for (auto& h : v) h = SsvHit{};
+  std::vector<float> m = {2.0f, 1.0f, kInf, 3.0f, kInf};
+  v[0].hit = 1, v[0].t = 1.9f;  // 0.1 early: -0.5 voxels
+  v[1].hit = 1, v[1].t = 1.1f;  // 0.1 late: +0.5 voxels
+  v[2].hit = 1, v[2].t = 4.0f;  // voxel only
+  // v[3]: mesh only, v[4]: both miss
+  const HitComparison c = compare_hits(rays, v, m, 10.0);
+  EXPECT_EQ(c.pixels, 5u);
+  EXPECT_EQ(c.both_hit, 2u);
+  EXPECT_EQ(c.voxel_only, 1u);
+  EXPECT_EQ(c.mesh_only, 1u);
+  EXPECT_EQ(c.both_miss, 1u);
+  EXPECT_DOUBLE_EQ(c.agreement(), 0.6);
+  EXPECT_NEAR(c.voxels.mean, 0.5, 1e-5);
+  EXPECT_NEAR(c.voxels.signed_mean, 0.0, 1e-5);
+  EXPECT_NEAR(c.voxels.max, 0.5, 1e-5);
+  EXPECT_NEAR(c.voxels.p99, 0.5, 1e-5);
+  EXPECT_NEAR(c.diagonal.mean, 0.05, 1e-6);
+}
+
+// proc:statue at levels 6..9: the voxel surface is within about a voxel of the mesh, so
+// the error in scene-diagonal units halves per level.
+TEST(Accuracy, StatueDepthErrorHalvesPerLevel) {
+  const TriangleSoup soup = make_procedural_scene("statue");
+  AccuracyRequest req;
+  req.view = named_view("proc:statue", "overview");
+  req.width = 96;
+  req.height = 64;
+  req.frames = 1;
+  req.threads = 2;
+  std::vector<AccuracyLevel> runs;
+  for (int l = 6; l <= 9; ++l) {
+    runs.push_back(run_accuracy_level(soup, l, Format::kSsvdag, req, 2));
+    const HitComparison& c = runs.back().result.cmp;
+    std::printf("level %d: agreement %.4f (voxel-only %llu, mesh-only %llu of %llu), error %.4f voxels "
+                "(signed %.4f, p99 %.3f, max %.3f), %.3e diagonals\n",
+                l, c.agreement(), (unsigned long long)c.voxel_only, (unsigned long long)c.mesh_only,
+                (unsigned long long)c.pixels, c.voxels.mean, c.voxels.signed_mean, c.voxels.p99, c.voxels.max,
+                c.diagonal.mean);
+    EXPECT_FALSE(runs.back().result.bound_reached);
+    EXPECT_GT(c.both_hit, c.pixels / 5) << "the statue should fill a good part of the image";
+    // The voxel surface contains the mesh surface, so the voxel hit comes first.
+    EXPECT_LT(c.voxels.signed_mean, 0.0);
+  }
+  for (size_t i = 0; i + 1 < runs.size(); ++i) {
+    const double ratio = runs[i].result.cmp.diagonal.mean / runs[i + 1].result.cmp.diagonal.mean;
+    std::printf("error ratio level %d / level %d: %.3f\n", runs[i].levels, runs[i + 1].levels, ratio);
+    EXPECT_GE(ratio, 1.4) << "levels " << runs[i].levels << "/" << runs[i + 1].levels;
+    EXPECT_LE(ratio, 2.8) << "levels " << runs[i].levels << "/" << runs[i + 1].levels;
+  }
+  EXPECT_GT(runs.back().result.cmp.agreement(), 0.95);
+}
+
+}  // namespace
+}  // namespace ssv
