@@ -31,8 +31,10 @@ cp "$work/b/build.json" "$out/build_L${levels}.json"
 : > "$out/fps.jsonl"
 for view in overview front closeup; do
   for f in psvo svdag esvdag ussvdag ssvdag; do
-    build/ssvdag render "$work/b/$f.ssv" --backend gl --width 1280 --height 720 --frames 30 \
-      --camera "$view" --out "$work/${f}_${view}.png" --json | tee -a "$out/fps.jsonl"
+    build/ssvdag render "$work/b/$f.ssv" --backend gl --width 1280 --height 720 --frames "${SSVDAG_GPU_FRAMES:-30}" \
+      --camera "$view" --out "$work/${f}_${view}.png" --json > "$work/r.json" 2> "$work/err.txt" &&
+      tee -a "$out/fps.jsonl" < "$work/r.json" ||
+      echo "gpu_check: $f $view failed: $(cat "$work/err.txt")" | tee -a "$out/errors.txt"
   done
 done
 python3 - "$out/fps.jsonl" "$gpu" "$levels" > "$out/summary.md" <<'PY'
@@ -43,7 +45,8 @@ print("| view | structure | fps | Mrays/s | vs SVDAG time |")
 print("|---|---|---:|---:|---:|")
 base = {r["camera"]: r["median_frame_seconds"] for r in rows if r["structure"]["format"] == "svdag"}
 for r in rows:
-    print(f"| {r['camera']} | {r['structure']['format']} | {r['fps']:.1f} | {r['rays_per_second']/1e6:.1f} "
-          f"| {r['median_frame_seconds']/base[r['camera']]:.3f} |")
+    rel = r["median_frame_seconds"] / base[r["camera"]] if r["camera"] in base else float("nan")
+    print(f"| {r['camera']} | {r['structure']['format']} | {r['fps']:.1f} | {r['rays_per_second']/1e6:.1f} | {rel:.3f} |")
+print(f"\ndevice: {rows[0]['device']}, driver: {rows[0]['driver']}, clock: {rows[0]['clock']}" if rows else "no runs")
 PY
 cat "$out/summary.md"

@@ -2,7 +2,8 @@
 // Compute-shader plumbing on the current GL context (gl_context.h): programs with typed
 // uniform setters, shader storage buffers of 32-bit words, dispatch, read-back and
 // GL_TIME_ELAPSED timing. Every object acts on the context current on the calling thread
-// and must be destroyed while that context exists. Buffers keep their contents across
+// and must be destroyed while that same context is current (with none current, the
+// destructor skips the GL delete; the context's own destruction frees the object). Buffers keep their contents across
 // dispatches: data is uploaded once and only re-sent by an explicit upload().
 #include <array>
 #include <cstddef>
