@@ -1,7 +1,5 @@
 #include "raytrace/render/render_gl.h"
 
-#include <GL/gl.h>
-
 #include <algorithm>
 #include <chrono>
 
@@ -24,23 +22,24 @@ RenderOutput render_gl(const Structure& s, const RenderRequest& req) {
   frame.upload_rays(req.view);
   frame.prepare(req.view, req.shadows);
   const uint32_t n = frame.pixels();
-  // GL timer queries time the frame on the GPU. llvmpipe runs compute work inside the
-  // dispatch call, outside the query, and reports ~0 ns; there the wall time of the
-  // frame (ended by glFinish) is used instead, and the record says which clock it is.
-  bool timer_ok = true;
+  // GL timer queries time each frame on the GPU: GL_TIME_ELAPSED, or, where the driver
+  // reports it implausibly small (llvmpipe runs compute work outside it: ~1 ns), the
+  // GL_TIMESTAMP pair around it. The record says which clock was used.
+  bool elapsed_ok = true;
+  std::vector<double> elapsed, stamps;
   for (int fr = 0; fr < std::max(1, req.frames); ++fr) {
     const auto start = std::chrono::steady_clock::now();
-    const uint64_t ns = gl::gpu_time_ns([&] {
-      frame.dispatch();
-    });
-    glFinish();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (double(ns) * 1e-9 < 0.01 * wall) timer_ok = false;
-    out.frame_seconds.push_back(double(ns) * 1e-9);
-    out.wall_seconds.push_back(wall);
+    gl::TimerQuery q;
+    q.begin();
+    frame.dispatch();
+    q.end();
+    elapsed.push_back(double(q.elapsed_ns()) * 1e-9);
+    stamps.push_back(double(q.timestamp_ns()) * 1e-9);
+    out.wall_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    if (elapsed.back() < 0.01 * stamps.back()) elapsed_ok = false;
   }
-  out.clock = timer_ok ? "gl_timer_query" : "wall_clock_glfinish";
-  if (!timer_ok) out.frame_seconds = out.wall_seconds;
+  out.clock = elapsed_ok ? "gl_time_elapsed" : "gl_timestamp";
+  out.frame_seconds = elapsed_ok ? elapsed : stamps;
   out.hits = frame.hits();
   out.rgba = frame.rgba();
   out.primary_rays = n;
