@@ -29,6 +29,12 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 # Embree 3: exact triangle ray casting, the reference for the voxel tracer's accuracy.
 find_package(embree 3 CONFIG REQUIRED)
+# Reference storage rows (experiments/reference_storage.cpp only): OpenVDB through the
+# FindOpenVDB.cmake module Debian ships, and zstd through pkg-config.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 # Git revision baked into every result record, refreshed at each build.
 set(SSVDAG_VERSION_CPP ${CMAKE_BINARY_DIR}/generated/ssvdag_version.cpp)
@@ -65,6 +71,7 @@ target_include_directories(ssvdag_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_options(ssvdag_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(ssvdag_core PUBLIC Threads::Threads glm::glm nlohmann_json::nlohmann_json
   OpenMeshCore ZLIB::ZLIB libzip::zip OpenSSL::Crypto OpenGL::OpenGL OpenGL::EGL embree)
+target_link_libraries(ssvdag_core PRIVATE OpenVDB::openvdb PkgConfig::ZSTD)
 # OpenMesh's headers trip -Wextra; keep them as system headers.
 get_target_property(_om_inc OpenMeshCore INTERFACE_INCLUDE_DIRECTORIES)
 if(_om_inc)
@@ -78,6 +85,7 @@ target_sources(ssvdag PRIVATE ${SSVDAG_CMD_SOURCES})
 # GLFW, so ssvdag_core stays headless.
 find_package(glfw3 CONFIG REQUIRED)
 target_link_libraries(ssvdag PRIVATE ssvdag_core CLI11::CLI11 glfw)
+target_compile_definitions(ssvdag PRIVATE SSVDAG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(ssvdag PRIVATE -Wall -Wextra)
 
 if(SSVDAG_BUILD_TESTS)
@@ -91,6 +99,10 @@ if(SSVDAG_BUILD_TESTS)
     SSVDAG_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SSVDAG_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(ssvdag_tests DISCOVERY_TIMEOUT 60 PROPERTIES
     ENVIRONMENT "SSVDAG_EXE=$<TARGET_FILE:ssvdag>")
+  # The report generator's own tests (python3 + Debian's matplotlib).
+  if(EXISTS /usr/bin/python3)
+    add_test(NAME report_py COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/experiments/test_report.py)
+  endif()
   # Command-line tests drive the real executable.
   add_dependencies(ssvdag_tests ssvdag)
 endif()

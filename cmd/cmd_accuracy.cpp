@@ -27,8 +27,8 @@ std::vector<int> parse_levels(const std::string& list) {
       used = 0;
     }
     if (used != item.size()) throw UsageError("--levels expects a comma-separated list of integers, got '" + list + "'");
-    if (l < kMinLevels + 1 || l > kMaxLevels)
-      throw UsageError("level " + item + " out of range [" + std::to_string(kMinLevels + 1) + ", " +
+    if (l < kMinLevels || l > kMaxLevels)
+      throw UsageError("level " + item + " out of range [" + std::to_string(kMinLevels) + ", " +
                        std::to_string(kMaxLevels) + "]");
     out.push_back(l);
   }

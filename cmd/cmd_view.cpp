@@ -37,7 +37,7 @@ struct ViewOpts {
   std::vector<std::string> files;
   std::string camera = "overview", views, screenshot;
   int width = 960, height = 540, frames = 0;
-  bool no_vsync = false, no_shadows = false;
+  bool no_vsync = false, no_shadows = false, check_display = false;
 };
 
 std::string g_glfw_error;  // the last GLFW error message
@@ -221,21 +221,27 @@ class Viewer {
       r.resize(image_w_, image_h_);
       r.render(camera_.view(), shadows_);
       blitter_.show(r.rgba_buffer(), r.width(), r.height(), fb_w, fb_h);
-      glfwSwapBuffers(w_);
       ++frames;
       ++title_frames;
-      if (o_.frames > 0 && frames >= o_.frames) {
+      const bool last_frame = o_.frames > 0 && frames >= o_.frames;
+      if (last_frame && o_.check_display && !display_matches(r, fb_w, fb_h)) return int(kOther);
+      glfwSwapBuffers(w_);
+      const double shown_at = glfwGetTime();  // fps: frames swapped per second
+      if (last_frame) {
         save_screenshot(o_.screenshot.empty() ? next_screenshot_path() : fs::path(o_.screenshot));
+        fps_ = title_frames / std::max(shown_at - title_at, 1e-9);
+        update_title();
+        std::printf("title: %s\n", title_.c_str());
         break;
       }
       if (want_screenshot_) {
         want_screenshot_ = false;
         save_screenshot(o_.screenshot.empty() ? next_screenshot_path() : fs::path(o_.screenshot));
       }
-      if (now - title_at >= 0.5 || frames == 1) {
-        fps_ = now > title_at ? title_frames / (now - title_at) : 0;
+      if (shown_at - title_at >= 0.5 || frames == 1) {  // twice a second, and at once
+        fps_ = title_frames / std::max(shown_at - title_at, 1e-9);
         update_title();
-        title_at = now;
+        title_at = shown_at;
         title_frames = 0;
       }
     }
@@ -317,6 +323,32 @@ class Viewer {
     camera_.move(fwd, right, up, dt, fast);
   }
 
+  // The window's back buffer after the blit against the traced image, pixel by pixel
+  // (RGB; the window's rows are bottom-up). Needs the image to fill the window 1:1.
+  bool display_matches(const GlFrameRenderer& r, int fb_w, int fb_h) {
+    if (fb_w != r.width() || fb_h != r.height()) {
+      std::fprintf(stderr, "ssvdag: display check: the window is %dx%d, the image %dx%d\n", fb_w, fb_h, r.width(),
+                   r.height());
+      return false;
+    }
+    std::vector<std::uint32_t> shown(size_t(fb_w) * size_t(fb_h));
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+    glReadBuffer(GL_BACK);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glReadPixels(0, 0, fb_w, fb_h, GL_RGBA, GL_UNSIGNED_BYTE, shown.data());
+    gl::check_error("reading the window back");
+    const std::vector<std::uint32_t> traced = r.rgba();
+    size_t differ = 0;
+    for (int y = 0; y < fb_h; ++y)
+      for (int x = 0; x < fb_w; ++x) {
+        const std::uint32_t a = shown[size_t(fb_h - 1 - y) * size_t(fb_w) + size_t(x)];
+        const std::uint32_t b = traced[size_t(y) * size_t(fb_w) + size_t(x)];
+        differ += (a & 0xFFFFFFu) != (b & 0xFFFFFFu);
+      }
+    std::printf("display check: %zu of %zu window pixels differ from the traced image\n", differ, traced.size());
+    return differ == 0;
+  }
+
   void update_title() {
     const Entry& e = entry();
     char buf[512];
@@ -324,6 +356,7 @@ class Viewer {
                   e.label.c_str(), current_ + 1, entries_.size(), format_name(e.structure.info().format),
                   e.structure.info().levels, fps_, fps_ > 0 ? 1e3 / fps_ : 0.0, image_w_, image_h_,
                   camera_.view().name.c_str(), shadows_ ? "on" : "off", camera_.fly() ? " - fly" : "");
+    title_ = buf;
     glfwSetWindowTitle(w_, buf);
   }
 
@@ -371,6 +404,7 @@ class Viewer {
   bool shadows_ = true, want_screenshot_ = false;
   int image_w_ = 0, image_h_ = 0;
   double fps_ = 0;
+  std::string title_;
   // Input gathered by the callbacks (which must not throw through GLFW's C frames) and
   // acted on in the frame loop.
   std::vector<Key> keys_;
@@ -392,6 +426,8 @@ Action add_view(CLI::App& app) {
   sub->add_option("--frames", o->frames, "Render N frames, save a screenshot of the last one and exit")
       ->check(CLI::Range(1, 100000000));
   sub->add_flag("--no-shadows", o->no_shadows, "Start with shadows off (H toggles)");
+  sub->add_flag("--check-display", o->check_display,
+                "With --frames: read the window back after the last frame and fail unless it shows the traced image");
   sub->add_flag("--no-vsync", o->no_vsync, "Do not wait for the display's refresh (fps then measures the tracer)");
   sub->footer(
       "Controls: left drag orbits, the wheel zooms, WASD/Q/E pan; F toggles fly mode (mouse look, WASD, Q/E or\n"

@@ -15,6 +15,8 @@ Action add_build(CLI::App& app);
 Action add_verify(CLI::App& app);
 Action add_stats(CLI::App& app);
 Action add_render(CLI::App& app);
+Action add_sweep(CLI::App& app);
+Action add_report(CLI::App& app);
 Action add_view(CLI::App& app);
 Action add_accuracy(CLI::App& app);
 

@@ -33,5 +33,6 @@ struct Brick {
   uint64_t bits = 0;
   friend constexpr bool operator==(const Brick&, const Brick&) = default;
 };
+static_assert(sizeof(Brick) == 16, "bricks are hashed as raw bytes");
 
 }  // namespace ssv

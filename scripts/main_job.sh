@@ -1,17 +1,13 @@
 #!/usr/bin/env bash
-# The main job: sets up, then builds all five structures of each embedded procedural
-# scene at 1024^3, verifies each against a fresh voxelization, and writes the build
-# records plus a summary table to out/main/ (override with SSVDAG_OUT).
+# The main job: sets up, then runs the default sweep (experiments/default.json: the
+# embedded procedural scenes at 256^3 to 2K^3, all five structures plus the pointer-SVO
+# trace baseline, both matchings, pointer compaction and ordering ablations, CPU and GL
+# traces, reference storage rows), each structure checked lossless as it is built, and
+# writes the records, report.md and plots to out/default/ (override with SSVDAG_OUT).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 "$here/scripts/setup.sh"
-out=${SSVDAG_OUT:-$here/out/main}
-levels=${SSVDAG_LEVELS:-10}
-exe="$here/build/ssvdag"
-mkdir -p "$out"
-for scene in plant statue atrium; do
-  "$exe" build "proc:$scene" --levels "$levels" --out "$out/$scene"
-  "$exe" verify "$out/$scene"
-done
-python3 "$here/experiments/summarize_builds.py" "$out"/*/build.json | tee "$out/report.md"
-echo "main job: records in $out/*/build.json, report in $out/report.md"
+out=${SSVDAG_OUT:-$here/out/default}
+"$here/build/ssvdag" sweep "$here/experiments/default.json" --out "$out" "$@"
+"$here/build/ssvdag" report "$out"
+echo "main job: records in $out/records/, report in $out/report.md"

@@ -19,6 +19,11 @@ pkgs=(
   libglfw3-dev xvfb xauth
   # Exact triangle ray casting, the reference of the voxel tracer's accuracy.
   libembree-dev
+  # Reference storage rows (experiments/reference_storage.cpp): OpenVDB topology grids
+  # (its CMake module needs Boost.Iostreams' headers) and zstd.
+  libopenvdb-dev libboost-iostreams-dev libzstd-dev
+  # Plots of the sweep report (experiments/report.py).
+  python3-matplotlib
 )
 missing=()
 for p in "${pkgs[@]}"; do

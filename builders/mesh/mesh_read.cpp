@@ -806,6 +806,8 @@ TriangleSoup read_bytes(std::string data, const std::string& ext, const fs::path
 
 }  // namespace
 
+std::string sha256_of_bytes(const std::string& bytes) { return sha256_hex(bytes); }
+
 // -----------------------------------------------------------------------------------------
 
 TriangleSoup read_mesh(const fs::path& path, SceneInfo* info) {

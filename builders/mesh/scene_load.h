@@ -25,6 +25,9 @@ TriangleSoup make_procedural_scene(const std::string& name);
 // up under data_root (the --data-root flag, $SSVDAG_DATA, or ../shared/data/meshes).
 TriangleSoup load_scene(const std::string& spec, const std::filesystem::path& data_root, SceneInfo* info);
 
+// Hex sha256 of a byte string (what SceneInfo::sha256 records for a file's bytes).
+std::string sha256_of_bytes(const std::string& bytes);
+
 // The data root: explicit if non-empty, else $SSVDAG_DATA, else ../shared/data/meshes
 // relative to the current directory or to the source tree when that exists, else empty.
 std::filesystem::path default_data_root(const std::string& explicit_root = {});

@@ -2,10 +2,15 @@
 // error in scene-diagonal units halves with each level, and hit/miss agree almost
 // everywhere; plus the Embree scene's own geometry and the comparison's bookkeeping.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "builders/mesh/scene_load.h"
 #include "raytrace/accuracy/accuracy.h"
@@ -84,7 +89,7 @@ TEST(Accuracy, CompareHitsCountsAndMeasuresAlongTheRay) {
 TEST(Accuracy, StatueDepthErrorHalvesPerLevel) {
   const TriangleSoup soup = make_procedural_scene("statue");
   AccuracyRequest req;
-  req.view = named_view("proc:statue", "overview");
+  req.view = named_view("proc:statue", "closeup");  // the statue fills about 2/3 of the image
   req.width = 96;
   req.height = 64;
   req.frames = 1;
@@ -99,17 +104,70 @@ TEST(Accuracy, StatueDepthErrorHalvesPerLevel) {
                 (unsigned long long)c.pixels, c.voxels.mean, c.voxels.signed_mean, c.voxels.p99, c.voxels.max,
                 c.diagonal.mean);
     EXPECT_FALSE(runs.back().result.bound_reached);
-    EXPECT_GT(c.both_hit, c.pixels / 5) << "the statue should fill a good part of the image";
+    EXPECT_GT(c.both_hit, c.pixels / 2) << "the statue should fill most of the image";
     // The voxel surface contains the mesh surface, so the voxel hit comes first.
     EXPECT_LT(c.voxels.signed_mean, 0.0);
+    // About a voxel of error at every level (1.18 to 1.30 observed), and rays that hit the
+    // mesh always hit its conservative voxelization (none missed observed).
+    EXPECT_GT(c.voxels.mean, 0.5);
+    EXPECT_LT(c.voxels.mean, 2.0);
+    EXPECT_LE(c.mesh_only, c.pixels / 1000);
   }
   for (size_t i = 0; i + 1 < runs.size(); ++i) {
     const double ratio = runs[i].result.cmp.diagonal.mean / runs[i + 1].result.cmp.diagonal.mean;
     std::printf("error ratio level %d / level %d: %.3f\n", runs[i].levels, runs[i + 1].levels, ratio);
-    EXPECT_GE(ratio, 1.4) << "levels " << runs[i].levels << "/" << runs[i + 1].levels;
-    EXPECT_LE(ratio, 2.8) << "levels " << runs[i].levels << "/" << runs[i + 1].levels;
+    // 1.90, 1.93, 1.98 observed.
+    EXPECT_GE(ratio, 1.6) << "levels " << runs[i].levels << "/" << runs[i + 1].levels;
+    EXPECT_LE(ratio, 2.4) << "levels " << runs[i].levels << "/" << runs[i + 1].levels;
   }
-  EXPECT_GT(runs.back().result.cmp.agreement(), 0.95);
+  EXPECT_GT(runs.back().result.cmp.agreement(), 0.95);  // 0.9915 observed
+}
+
+// The command: one JSON record per level with the figures; usage errors exit 2.
+std::pair<int, std::string> run_exe(const std::string& args) {
+  const char* e = std::getenv("SSVDAG_EXE");
+  const std::string cmd = (e ? std::string(e) : std::string(SSVDAG_BINARY_DIR) + "/ssvdag") + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  const int status = ::pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(AccuracyCli, OneJsonRecordPerLevel) {
+  const auto [code, out] = run_exe("accuracy proc:statue --levels 5,6 --width 40 --height 30 --frames 2 --threads 2 "
+                                   "--camera closeup --json");
+  ASSERT_EQ(code, 0) << out;
+  std::istringstream lines(out);
+  std::vector<nlohmann::json> recs;
+  for (std::string line; std::getline(lines, line);) recs.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(recs.size(), 2u) << out;
+  for (int i = 0; i < 2; ++i) {
+    const auto& j = recs[size_t(i)];
+    EXPECT_EQ(j["scene"], "proc:statue");
+    EXPECT_EQ(j["level"], 5 + i);
+    EXPECT_EQ(j["resolution"], 32 << i);
+    EXPECT_EQ(j["structure"], "ssvdag");
+    EXPECT_EQ(j["camera"], "closeup");
+    EXPECT_EQ(j["pixels"], 1200);
+    EXPECT_EQ(j["both_hit"].get<int>() + j["both_miss"].get<int>() + j["voxel_only"].get<int>() +
+                  j["mesh_only"].get<int>(),
+              1200);
+    EXPECT_EQ(j["voxel_frame_seconds"].size(), 2u);
+    EXPECT_GT(j["voxels"].get<uint64_t>(), 0u);
+    for (const char* k : {"mean", "signed_mean", "median", "p99", "max"}) {
+      EXPECT_TRUE(j["depth_error_voxels"].contains(k)) << k;
+      EXPECT_TRUE(j["depth_error_diagonal"].contains(k)) << k;
+    }
+    EXPECT_GT(j["voxel_rays_per_second"].get<double>(), 0);
+    EXPECT_GT(j["mesh_rays_per_second"].get<double>(), 0);
+    EXPECT_GT(j["voxel_over_mesh_time"].get<double>(), 0);
+  }
+  EXPECT_EQ(run_exe("accuracy proc:statue --levels 5 --structure svo").first, 2);
+  EXPECT_EQ(run_exe("accuracy proc:statue --levels 5,x").first, 2);
+  EXPECT_EQ(run_exe("accuracy proc:statue --levels 5 --camera nowhere").first, 2);
+  EXPECT_EQ(run_exe("accuracy proc:nothing --levels 5").first, 3);
 }
 
 }  // namespace

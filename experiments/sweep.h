@@ -1,0 +1,62 @@
+#pragma once
+// The sweep runner: datasets x resolutions x structures x option axes (x trace backends
+// and cameras), one JSON record per run, resumable, shardable, with structures cached
+// on disk so that a finished sweep reruns without building anything.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "structures/structure.h"
+
+namespace ssv {
+
+struct TraceSpec {
+  std::string backend;  // cpu | gl
+  std::string camera;
+  int width = 256, height = 144, frames = 3;
+  bool shadows = true;
+};
+
+// One point of the sweep. Its canonical JSON (config_json) names it: run_id is its hash.
+struct RunSpec {
+  std::string scene;
+  int levels = 0;
+  Format format = Format::kSvdag;
+  Matching matching = Matching::kIdentity;
+  std::optional<Ordering> ordering;  // compact formats
+  bool compaction = true;            // compact formats
+  std::optional<TraceSpec> trace;
+  bool reference_storage = false;    // also measure OpenVDB / zstd-SVO storage of the voxels
+
+  nlohmann::json config_json() const;
+  std::string run_id() const;
+};
+
+struct SweepConfig {
+  std::string name;
+  std::vector<RunSpec> runs;  // in a fixed order: shards and resumes rely on it
+  int threads = 0;            // 0: all hardware threads
+};
+
+// Parses a sweep config; throws UsageError naming the file and the field on any problem.
+SweepConfig load_sweep_config(const std::filesystem::path& file);
+SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origin);
+
+struct SweepOptions {
+  std::filesystem::path out;
+  std::filesystem::path data_root;
+  int shard_index = 0, shard_count = 1;
+  bool force = false, dry_run = false, progress = false;
+};
+
+struct SweepSummary {
+  size_t runs = 0, done_before = 0, executed = 0, builds = 0, cache_hits = 0;
+  double seconds = 0;
+};
+
+SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt);
+
+}  // namespace ssv

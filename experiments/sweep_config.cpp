@@ -1,0 +1,167 @@
+#include <algorithm>
+#include <cstdio>
+#include <set>
+
+#include "common/atomic_file.h"
+#include "common/errors.h"
+#include "experiments/sweep.h"
+#include "raytrace/cpu/cpu_tracer.h"
+#include "structures/structure_file.h"
+
+namespace ssv {
+
+nlohmann::json RunSpec::config_json() const {
+  nlohmann::json j = {{"scene", scene},
+                      {"levels", levels},
+                      {"resolution", uint64_t(1) << levels},
+                      {"structure", format_name(format)},
+                      {"matching", matching_name(matching)},
+                      {"ordering", ordering ? nlohmann::json(ordering_name(*ordering)) : nlohmann::json()},
+                      {"pointer_compaction", compaction},
+                      {"reference_storage", reference_storage}};
+  if (trace)
+    j["trace"] = {{"backend", trace->backend}, {"camera", trace->camera}, {"width", trace->width},
+                  {"height", trace->height}, {"frames", trace->frames}, {"shadows", trace->shadows}};
+  else
+    j["trace"] = nullptr;
+  return j;
+}
+
+std::string RunSpec::run_id() const {
+  const std::string c = config_json().dump();  // nlohmann::json sorts object keys
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)fnv1a64(c.data(), c.size()));
+  return buf;
+}
+
+namespace {
+
+template <class T>
+std::vector<T> list_of(const nlohmann::json& j, const char* key, std::vector<T> fallback, const std::string& origin) {
+  if (!j.contains(key)) return fallback;
+  const auto& v = j.at(key);
+  if (!v.is_array() || v.empty()) throw UsageError(origin + ": '" + key + "' must be a non-empty array");
+  try {
+    return v.get<std::vector<T>>();
+  } catch (const nlohmann::json::exception&) {
+    throw UsageError(origin + ": '" + key + "' has elements of the wrong type");
+  }
+}
+
+}  // namespace
+
+SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origin) {
+  if (!j.is_object()) throw UsageError(origin + ": a sweep config is a JSON object");
+  static const std::set<std::string> known = {"name", "description", "datasets", "levels", "structures", "axes",
+                                              "trace", "reference_storage", "threads"};
+  for (auto& [k, v] : j.items())
+    if (!known.count(k)) throw UsageError(origin + ": unknown field '" + k + "'");
+  SweepConfig cfg;
+  cfg.name = j.value("name", std::string("sweep"));
+  cfg.threads = j.value("threads", 0);
+  if (!j.contains("datasets") || !j.contains("levels")) throw UsageError(origin + ": 'datasets' and 'levels' are required");
+  const auto datasets = list_of<std::string>(j, "datasets", {}, origin);
+  const auto levels = list_of<int>(j, "levels", {}, origin);
+  for (int l : levels)
+    if (l < kMinLevels || l > kMaxLevels) throw UsageError(origin + ": level " + std::to_string(l) + " out of range");
+  std::vector<Format> formats;
+  for (const auto& n : list_of<std::string>(j, "structures", {"svo", "svdag", "esvdag", "ussvdag", "ssvdag"}, origin)) {
+    const auto f = parse_format(n);
+    if (!f) throw UsageError(origin + ": unknown structure '" + n + "'");
+    formats.push_back(*f);
+  }
+  const nlohmann::json axes = j.value("axes", nlohmann::json::object());
+  std::vector<Matching> matchings;
+  for (const auto& m : list_of<std::string>(axes, "matching", {"exact"}, origin + " axes")) {
+    if (m != "exact" && m != "paper") throw UsageError(origin + ": matching must be exact or paper, got '" + m + "'");
+    matchings.push_back(m == "exact" ? Matching::kExact : Matching::kPaper);
+  }
+  std::vector<Ordering> orderings;
+  for (const auto& o : list_of<std::string>(axes, "ordering", {"refs"}, origin + " axes")) {
+    const auto p = parse_ordering(o);
+    if (!p) throw UsageError(origin + ": ordering must be refs or refs-per-word, got '" + o + "'");
+    orderings.push_back(*p);
+  }
+  const auto compactions = list_of<bool>(axes, "pointer_compaction", {true}, origin + " axes");
+  const auto symmetry = list_of<bool>(axes, "symmetry", {false, true}, origin + " axes");
+  const bool sym_on = std::count(symmetry.begin(), symmetry.end(), true) > 0;
+  const bool sym_off = std::count(symmetry.begin(), symmetry.end(), false) > 0;
+
+  std::vector<TraceSpec> traces;
+  int trace_max_levels = kMaxLevels;
+  bool trace_all_options = false;  // else only the default options are traced
+  std::vector<Format> trace_formats;
+  if (j.contains("trace") && !j["trace"].is_null()) {
+    const auto& t = j["trace"];
+    for (const auto& b : list_of<std::string>(t, "backends", {"cpu"}, origin + " trace"))
+      for (const auto& c : list_of<std::string>(t, "cameras", {"overview"}, origin + " trace")) {
+        if (b != "cpu" && b != "gl") throw UsageError(origin + ": trace backend must be cpu or gl, got '" + b + "'");
+        TraceSpec s;
+        s.backend = b;
+        s.camera = c;
+        s.width = t.value("width", 256);
+        s.height = t.value("height", 144);
+        s.frames = t.value("frames", 3);
+        s.shadows = t.value("shadows", true);
+        traces.push_back(s);
+      }
+    trace_max_levels = t.value("max_levels", kMaxLevels);
+    trace_all_options = t.value("all_options", false);
+    for (const auto& n : list_of<std::string>(t, "structures", {}, origin + " trace")) trace_formats.push_back(*parse_format(n));
+  }
+  int ref_max_levels = -1;
+  if (j.contains("reference_storage") && !j["reference_storage"].is_null())
+    ref_max_levels = j["reference_storage"].value("max_levels", kMaxLevels);
+
+  for (const auto& scene : datasets)
+    for (int l : levels)
+      for (Format f : formats) {
+        if (format_is_symmetric(f) ? !sym_on : (!sym_off && f != Format::kSvo && f != Format::kPointerSvo)) continue;
+        const std::vector<Matching> ms = format_is_symmetric(f) ? matchings : std::vector<Matching>{Matching::kIdentity};
+        std::vector<std::optional<Ordering>> os;
+        if (format_is_compact(f))
+          for (Ordering o : orderings) os.push_back(o);
+        else
+          os.push_back(std::nullopt);
+        const std::vector<bool> cs = format_is_compact(f) ? compactions : std::vector<bool>{true};
+        const bool traced = !traces.empty() && format_is_traversable(f) && l <= trace_max_levels &&
+                            (trace_formats.empty() || std::count(trace_formats.begin(), trace_formats.end(), f));
+        for (Matching m : ms)
+          for (const auto& o : os)
+            for (bool c : cs) {
+              RunSpec r;
+              r.scene = scene;
+              r.levels = l;
+              r.format = f;
+              r.matching = m;
+              r.ordering = o;
+              r.compaction = c;
+              r.reference_storage = f == Format::kSvo && l <= ref_max_levels;
+              const bool default_options = m != Matching::kPaper && (!o || *o == Ordering::kRefs) && c;
+              if (!traced || (!trace_all_options && !default_options)) {
+                cfg.runs.push_back(r);
+                continue;
+              }
+              for (const auto& t : traces) {
+                r.trace = t;
+                cfg.runs.push_back(r);
+              }
+            }
+      }
+  if (cfg.runs.empty()) throw UsageError(origin + ": the sweep has no runs");
+  return cfg;
+}
+
+SweepConfig load_sweep_config(const std::filesystem::path& file) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_file(file), nullptr, true, /*ignore_comments=*/true);
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError(file.string() + ": not valid JSON: " + e.what());
+  }
+  SweepConfig c = parse_sweep_config(j, file.string());
+  if (!j.contains("name")) c.name = file.stem().string();
+  return c;
+}
+
+}  // namespace ssv

@@ -1,0 +1,363 @@
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <thread>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "builders/mesh/scene_load.h"
+#include "builders/voxelize/voxelize.h"
+#include "common/atomic_file.h"
+#include "common/errors.h"
+#include "common/machine.h"
+#include "common/version.h"
+#include "experiments/reference_storage.h"
+#include "experiments/sweep.h"
+#include "raytrace/render/render.h"
+#include "raytrace/render/render_gl.h"
+#include "structures/decode.h"
+#include "structures/encode_all.h"
+#include "structures/structure_file.h"
+
+namespace ssv {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Bump when the voxelizer, the reducer or an encoder changes its output: cached
+// structures of another code version are never reused.
+constexpr int kBuildCodeVersion = 1;
+
+// What a cached structure is: the options that change its bytes.
+std::string cache_name(const RunSpec& r) {
+  std::string n = format_name(r.format);
+  if (format_is_symmetric(r.format)) n += std::string("-") + matching_name(r.matching);
+  if (format_is_compact(r.format)) n += std::string("-") + ordering_name(*r.ordering) + (r.compaction ? "-pc" : "-nopc");
+  return n;
+}
+
+std::string hex64(uint64_t v) {
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", (unsigned long long)v);
+  return b;
+}
+
+// A fixed pure-CPU workload that shares no code with the project (xorshift, sort and a
+// hash over 4 Mi words), timed in the same process as the builds and traces: throughput
+// is compared across runs and machines as a ratio to it, so a slowdown of the project's
+// own code is not hidden by the calibration slowing down with it.
+double calibration_seconds() {
+  const auto t = Clock::now();
+  std::vector<uint64_t> v(size_t(1) << 22);
+  uint64_t s = 0x9E3779B97F4A7C15ull;
+  for (auto& x : v) {
+    s ^= s << 13, s ^= s >> 7, s ^= s << 17;
+    x = s;
+  }
+  std::sort(v.begin(), v.end());
+  uint64_t h = 0;
+  for (uint64_t x : v) h = (h ^ x) * 0x100000001B3ull;
+  if (h == 0) throw Error("calibration workload failed");
+  return since(t);
+}
+
+struct Scene {
+  std::string key;  // content hash of the input, for the cache
+  SceneInfo info;
+  std::optional<TriangleSoup> soup;
+};
+
+Scene open_scene(const std::string& spec, const fs::path& data_root) {
+  Scene sc;
+  if (spec.rfind("proc:", 0) == 0) {
+    sc.soup = load_scene(spec, data_root, &sc.info);
+    uint64_t h = fnv1a64(sc.soup->vertices.data(), sc.soup->vertices.size() * sizeof(sc.soup->vertices[0]));
+    h = fnv1a64(sc.soup->triangles.data(), sc.soup->triangles.size() * sizeof(sc.soup->triangles[0]), h);
+    sc.key = hex64(h);
+    return sc;
+  }
+  fs::path p = spec;
+  if (!fs::exists(p) && p.is_relative() && !data_root.empty()) p = data_root / p;
+  sc.key = sha256_of_bytes(read_file(p)).substr(0, 16);
+  return sc;
+}
+
+std::string slug(const std::string& spec) {
+  std::string s;
+  for (char c : fs::path(spec).filename().string()) s += std::isalnum((unsigned char)c) ? c : '_';
+  return s;
+}
+
+class Progress {
+ public:
+  Progress(bool on, size_t total) : on_(on), total_(total), start_(Clock::now()) {}
+  void show(size_t done, const std::string& what) {
+    if (!on_) return;
+    const double el = since(start_);
+    const double eta = done ? el / double(done) * double(total_ - done) : 0;
+    std::fprintf(stderr, "\r[%zu/%zu] %-60.60s elapsed %5.0fs, left ~%5.0fs", done, total_, what.c_str(), el, eta);
+    std::fflush(stderr);
+  }
+  void end() {
+    if (on_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool on_;
+  size_t total_;
+  Clock::time_point start_;
+};
+
+std::string describe(const RunSpec& r) {
+  std::string d = r.scene + " L" + std::to_string(r.levels) + " " + cache_name(r);
+  if (r.trace) d += " " + r.trace->backend + ":" + r.trace->camera;
+  return d;
+}
+
+// Builds every structure of `need` for one (scene, levels) into dir. The voxelization is
+// cached too, as the pointerless SVO (it decodes to exactly the voxelizer's bricks), so a
+// later sweep asking for new options of the same scene skips reading and voxelizing.
+void build_group(Scene& sc, const std::string& spec, int levels, const std::vector<RunSpec>& need, const fs::path& dir,
+                 const fs::path& data_root, int threads) {
+  fs::create_directories(dir);
+  const fs::path vox_file = dir / "svo.ssv";
+  const bool have_vox = fs::exists(vox_file) && fs::exists(dir / "svo.json");
+  nlohmann::json base;
+  std::optional<Structure> vox;
+  if (have_vox) {
+    vox = load_structure(vox_file);
+    base = nlohmann::json::parse(read_file(dir / "svo.json"));
+  }
+  // One reduction per matching (the plain graph and the SVO ride along the first).
+  std::map<Matching, std::vector<RunSpec>> by_matching;
+  for (const RunSpec& r : need) by_matching[format_is_symmetric(r.format) ? r.matching : Matching::kExact].push_back(r);
+  for (auto& [m, runs] : by_matching) {
+    StructureRequest req;
+    req.matching = m;
+    req.formats.clear();
+    for (const RunSpec& r : runs)
+      if (std::find(req.formats.begin(), req.formats.end(), r.format) == req.formats.end()) req.formats.push_back(r.format);
+    if (!vox && std::find(req.formats.begin(), req.formats.end(), Format::kSvo) == req.formats.end())
+      req.formats.push_back(Format::kSvo);
+    const auto t0 = Clock::now();
+    double t_read = 0, t_vox = 0;
+    Reducer red(reduce_options_for(req, levels));
+    // Every structure is checked lossless against the stream it was built from: equal
+    // 64-bit hashes of the brick streams (codes and bits) before it is cached.
+    uint64_t stream_hash = 0xCBF29CE484222325ull;
+    double t_sink = 0;  // time inside the reduction while the voxels stream in
+    auto consume = [&](std::span<const Brick> b) {
+      const auto ts = Clock::now();
+      stream_hash = fnv1a64(b.data(), b.size() * sizeof(Brick), stream_hash);
+      red.consume(b);
+      t_sink += since(ts);
+    };
+    GridSpec grid;
+    if (vox) {
+      grid = vox->info().grid;
+      decode_bricks(*vox, consume);
+      t_vox = since(t0) - t_sink;
+    } else {
+      if (!sc.soup) sc.soup = load_scene(spec, data_root, &sc.info);
+      t_read = since(t0);
+      std::array<double, 3> lo, hi;
+      sc.soup->bounds(lo, hi);
+      grid = grid_for_bounds(lo, hi, levels);
+      voxelize(*sc.soup, grid, threads, consume);
+      t_vox = since(t0) - t_read - t_sink;
+    }
+    const auto t1 = Clock::now();
+    const auto result = red.finish();
+    const double t_reduce = t_sink + since(t1);
+    // Encode and write each structure with the options of the runs that need it.
+    std::set<std::string> written;
+    for (const RunSpec& r : runs) {
+      const std::string name = cache_name(r);
+      if (written.count(name)) continue;
+      written.insert(name);
+      StructureRequest one = req;
+      one.formats = {r.format};
+      one.encode.ordering = r.ordering.value_or(Ordering::kRefs);
+      one.encode.compact_pointers = r.compaction;
+      const auto te = Clock::now();
+      const auto s = encode_all(result, EncodeInput{grid, result.svo.voxels}, one);
+      const double t_enc = since(te);
+      uint64_t h = 0xCBF29CE484222325ull;
+      decode_bricks(s[0], [&](std::span<const Brick> b) { h = fnv1a64(b.data(), b.size() * sizeof(Brick), h); });
+      if (h != stream_hash)
+        throw VerifyError(spec + " L" + std::to_string(levels) + ": " + name + " does not decode to the voxels it was built from");
+      write_structure(dir / (name + ".ssv"), s[0]);
+      nlohmann::json meta = {
+          {"input", vox ? base["input"] : nlohmann::json{{"spec", spec}, {"path", sc.info.resolved}, {"sha256", sc.info.sha256},
+                                                         {"triangles", sc.info.triangles},
+                                                         {"degenerate_triangles", sc.info.degenerate}}},
+          {"timings_s", {{"read", t_read}, {"voxelize", t_vox}, {"reduce", t_reduce}, {"encode", t_enc},
+                         {"total", t_read + t_vox + t_reduce + t_enc}}},
+          {"voxelization_from_cache", bool(vox)},
+          {"verified_lossless", true},
+          {"peak_rss_bytes", peak_rss_bytes()},
+          {"threads", threads},
+          {"git_revision", git_revision()}};
+      write_file_atomic(dir / (name + ".json"), meta.dump(2));
+    }
+    if (!vox) {
+      // The voxelization cache, written even when no run asked for the SVO.
+      const auto s = encode_all(result, EncodeInput{grid, result.svo.voxels}, [&] {
+        StructureRequest v = req;
+        v.formats = {Format::kSvo};
+        return v;
+      }());
+      if (!written.count("svo")) write_structure(vox_file, s[0]);
+      nlohmann::json meta = {{"input", {{"spec", spec}, {"path", sc.info.resolved}, {"sha256", sc.info.sha256},
+                                        {"triangles", sc.info.triangles}, {"degenerate_triangles", sc.info.degenerate}}},
+                             {"timings_s", {{"read", t_read}, {"voxelize", t_vox}, {"reduce", t_reduce}, {"encode", 0.0},
+                                            {"total", t_read + t_vox + t_reduce}}},
+                             {"voxelization_from_cache", false},
+                             {"peak_rss_bytes", peak_rss_bytes()},
+                             {"threads", threads},
+                             {"git_revision", git_revision()}};
+      if (!written.count("svo")) write_file_atomic(dir / "svo.json", meta.dump(2));
+      vox = load_structure(vox_file);
+      base = nlohmann::json::parse(read_file(dir / "svo.json"));
+    }
+  }
+}
+
+nlohmann::json trace_record(const Structure& s, const RunSpec& r, const std::string& views, int threads) {
+  RenderRequest req;
+  req.width = r.trace->width;
+  req.height = r.trace->height;
+  req.frames = r.trace->frames;
+  req.shadows = r.trace->shadows;
+  req.threads = threads;
+  req.view = named_view(r.scene, r.trace->camera, views);
+  const RenderOutput o = r.trace->backend == "gl" ? render_gl(s, req) : render_cpu(s, req);
+  if (o.bound_reached) throw Error("a ray reached the traversal's iteration bound");
+  const double med = median(o.frame_seconds);
+  return {{"backend", o.backend},
+          {"device", o.device},
+          {"driver", o.driver},
+          {"clock", o.clock},
+          {"frame_seconds", o.frame_seconds},
+          {"median_frame_seconds", med},
+          {"fps", med > 0 ? 1 / med : 0.0},
+          {"rays_per_second", med > 0 ? double(o.primary_rays + o.shadow_rays) / med : 0.0},
+          {"primary_rays", o.primary_rays},
+          {"shadow_rays", o.shadow_rays},
+          {"hit_pixels", o.hit_pixels},
+          {"hit_voxel_hash", hex64(hit_voxel_hash(o.hits))}};
+}
+
+}  // namespace
+
+SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
+  const auto t_start = Clock::now();
+  if (opt.shard_count < 1 || opt.shard_index < 0 || opt.shard_index >= opt.shard_count)
+    throw UsageError("--shard i/n needs 0 <= i < n");
+  const int threads = cfg.threads > 0 ? cfg.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  SweepSummary sum;
+  std::vector<RunSpec> mine;
+  for (size_t i = 0; i < cfg.runs.size(); ++i)
+    if (int(i % size_t(opt.shard_count)) == opt.shard_index) mine.push_back(cfg.runs[i]);
+  sum.runs = mine.size();
+  const fs::path records = opt.out / "records";
+  std::vector<RunSpec> todo;
+  for (const RunSpec& r : mine) {
+    const fs::path f = records / (r.run_id() + ".json");
+    bool done = false;
+    if (!opt.force && fs::exists(f)) {
+      try {
+        done = nlohmann::json::parse(read_file(f)).value("schema_version", 0) == 1;
+      } catch (const std::exception&) {
+        done = false;  // unreadable: redo it
+      }
+    }
+    if (opt.dry_run) std::printf("%s %-5s %s\n", r.run_id().c_str(), done ? "done" : "todo", describe(r).c_str());
+    if (done)
+      ++sum.done_before;
+    else
+      todo.push_back(r);
+  }
+  if (opt.dry_run || todo.empty()) {
+    sum.seconds = since(t_start);
+    return sum;
+  }
+  fs::create_directories(records);
+  const double calibration = calibration_seconds();
+  const nlohmann::json machine = to_json(machine_info());
+  Progress progress(opt.progress, todo.size());
+  size_t n_done = 0;
+  // Group by (scene, levels), keeping the config order inside each group.
+  std::vector<std::pair<std::string, int>> order;
+  std::map<std::pair<std::string, int>, std::vector<RunSpec>> groups;
+  for (const RunSpec& r : todo) {
+    const auto k = std::make_pair(r.scene, r.levels);
+    if (!groups.count(k)) order.push_back(k);
+    groups[k].push_back(r);
+  }
+  for (const auto& k : order) {
+    const auto& runs = groups[k];
+    Scene sc = open_scene(k.first, opt.data_root);
+    const fs::path dir = opt.out / "cache" / (slug(k.first) + "-" + sc.key + "-v" + std::to_string(kBuildCodeVersion)) /
+                         ("L" + std::to_string(k.second));
+    std::vector<RunSpec> need;
+    std::set<std::string> names;
+    for (const RunSpec& r : runs) {
+      const std::string n = cache_name(r);
+      if (names.insert(n).second && (opt.force || !fs::exists(dir / (n + ".ssv")) || !fs::exists(dir / (n + ".json"))))
+        need.push_back(r);
+    }
+    std::set<std::string> built;
+    if (!need.empty()) {
+      progress.show(n_done, "building " + k.first + " L" + std::to_string(k.second));
+      build_group(sc, k.first, k.second, need, dir, opt.data_root, threads);
+      ++sum.builds;
+      for (const RunSpec& r : need) built.insert(cache_name(r));
+    }
+    for (const RunSpec& r : runs) {
+      progress.show(n_done, describe(r));
+      const std::string n = cache_name(r);
+      const Structure s = load_structure(dir / (n + ".ssv"));
+      const nlohmann::json meta = nlohmann::json::parse(read_file(dir / (n + ".json")));
+      const StructureInfo& i = s.info();
+      nlohmann::json rec;
+      rec["schema_version"] = 1;
+      rec["kind"] = "sweep_run";
+      rec["run_id"] = r.run_id();
+      rec["sweep"] = cfg.name;
+      rec["config"] = r.config_json();
+      rec["tool"] = {{"name", "ssvdag"}, {"version", project_version()}, {"git_revision", git_revision()}};
+      rec["machine"] = machine;
+      rec["input"] = meta["input"];
+      rec["voxels"] = i.voxels;
+      rec["structure"] = {{"nodes", i.nodes()},
+                          {"nodes_per_level", i.nodes_per_level},
+                          {"bytes", i.data_bytes},
+                          {"mib", i.mib()},
+                          {"bits_per_voxel", i.bits_per_voxel()},
+                          {"content_hash", hex64(fnv1a64(s.words().data(), s.words().size() * 4))}};
+      const bool cached = !built.count(n);
+      if (cached) ++sum.cache_hits;
+      rec["build"] = {{"cached", cached},
+                      {"timings_s", meta["timings_s"]},
+                      {"voxelization_from_cache", meta.value("voxelization_from_cache", false)},
+                      {"verified_lossless", meta.value("verified_lossless", false)},
+                      {"peak_rss_bytes", meta["peak_rss_bytes"]},
+                      {"threads", meta["threads"]},
+                      {"calibration_s", calibration}};
+      rec["trace"] = r.trace ? trace_record(s, r, {}, threads) : nlohmann::json();
+      rec["reference_storage"] = r.reference_storage ? reference_storage(s, dir).to_json() : nlohmann::json();
+      write_file_atomic(records / (r.run_id() + ".json"), rec.dump(2) + "\n");
+      ++sum.executed;
+      progress.show(++n_done, describe(r));
+    }
+  }
+  progress.end();
+  sum.seconds = since(t_start);
+  return sum;
+}
+
+}  // namespace ssv
