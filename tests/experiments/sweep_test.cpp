@@ -1,0 +1,155 @@
+// The sweep runner: enumeration, shards, resume, caching, and config errors.
+#include "experiments/sweep.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "common/atomic_file.h"
+#include "common/errors.h"
+
+namespace ssv {
+namespace {
+
+namespace fs = std::filesystem;
+
+nlohmann::json small_config() {
+  return nlohmann::json::parse(R"({
+    "name": "t", "datasets": ["proc:plant", "proc:atrium"], "levels": [5, 6],
+    "structures": ["svo", "svdag", "esvdag", "ussvdag", "ssvdag"],
+    "axes": {"matching": ["exact", "paper"], "pointer_compaction": [true, false]},
+    "trace": {"backends": ["cpu"], "cameras": ["overview"], "width": 16, "height": 12, "frames": 1,
+              "structures": ["svdag", "ssvdag"]}
+  })");
+}
+
+class Sweep : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("ssvdag_sweep_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  SweepOptions options() {
+    SweepOptions o;
+    o.out = dir_;
+    return o;
+  }
+  size_t record_count() {
+    size_t n = 0;
+    for (auto& e : fs::directory_iterator(dir_ / "records")) n += e.path().extension() == ".json";
+    return n;
+  }
+  fs::path dir_;
+};
+
+TEST(SweepConfig, EnumeratesTheProductOfItsAxes) {
+  const SweepConfig c = parse_sweep_config(small_config(), "test");
+  // Per scene and level: svo 1, svdag 1 (traced), esvdag 2 (compaction), ussvdag 2
+  // (matching), ssvdag 4 (matching x compaction); traces only for default options.
+  EXPECT_EQ(c.runs.size(), size_t(2 * 2 * (1 + 1 + 2 + 2 + 4)));
+  std::set<std::string> ids;
+  for (const RunSpec& r : c.runs) ids.insert(r.run_id());
+  EXPECT_EQ(ids.size(), c.runs.size()) << "run ids must be unique";
+  size_t traced = 0;
+  for (const RunSpec& r : c.runs) traced += r.trace.has_value();
+  EXPECT_EQ(traced, size_t(2 * 2 * 2));
+  // The id is a function of the configuration only.
+  EXPECT_EQ(parse_sweep_config(small_config(), "again").runs[3].run_id(), c.runs[3].run_id());
+}
+
+TEST(SweepConfig, RejectsBadConfigsNamingTheField) {
+  auto bad = [](const char* text, const char* expect) {
+    try {
+      parse_sweep_config(nlohmann::json::parse(text), "cfg.json");
+      ADD_FAILURE() << text;
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("cfg.json"), std::string::npos) << e.what();
+    }
+  };
+  bad(R"({"levels": [5]})", "datasets");
+  bad(R"({"datasets": ["proc:plant"], "levels": [1]})", "level 1");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "structures": ["octree"]})", "octree");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "axes": {"matching": ["fuzzy"]}})", "fuzzy");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "colour": 1})", "colour");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "trace": {"backends": ["vulkan"]}})", "vulkan");
+}
+
+TEST_F(Sweep, ResumesAndRerunsWithoutBuilding) {
+  const SweepConfig c = parse_sweep_config(small_config(), "test");
+  const SweepSummary first = run_sweep(c, options());
+  EXPECT_EQ(first.executed, c.runs.size());
+  EXPECT_EQ(first.builds, 4u);
+  EXPECT_EQ(record_count(), c.runs.size());
+  const SweepSummary again = run_sweep(c, options());
+  EXPECT_EQ(again.executed, 0u);
+  EXPECT_EQ(again.builds, 0u);
+  EXPECT_EQ(again.done_before, c.runs.size());
+  // An interrupted sweep: lose some records (and leave a torn temporary file behind).
+  size_t removed = 0;
+  for (auto& e : fs::directory_iterator(dir_ / "records"))
+    if (removed < 5 && e.path().extension() == ".json") fs::remove(e.path()), ++removed;
+  std::ofstream(dir_ / "records" / "deadbeef.json.tmp.1") << "{\"schema_v";
+  const SweepSummary resumed = run_sweep(c, options());
+  EXPECT_EQ(resumed.executed, removed);
+  EXPECT_EQ(resumed.builds, 0u) << "structures come from the cache";
+  EXPECT_EQ(resumed.cache_hits, removed);
+  EXPECT_EQ(record_count(), c.runs.size());
+  // A corrupt record is redone, not trusted.
+  const fs::path some = fs::directory_iterator(dir_ / "records")->path();
+  std::ofstream(some, std::ios::trunc) << "garbage";
+  EXPECT_EQ(run_sweep(c, options()).executed, some.extension() == ".json" ? 1u : 0u);
+}
+
+TEST_F(Sweep, ShardsPartitionTheRunsAndMergeToTheSameRecords) {
+  const SweepConfig c = parse_sweep_config(small_config(), "test");
+  size_t total = 0;
+  for (int i = 0; i < 3; ++i) {
+    SweepOptions o = options();
+    o.shard_index = i;
+    o.shard_count = 3;
+    total += run_sweep(c, o).executed;
+  }
+  EXPECT_EQ(total, c.runs.size());
+  EXPECT_EQ(record_count(), c.runs.size());
+  SweepOptions whole = options();
+  EXPECT_EQ(run_sweep(c, whole).executed, 0u);
+  SweepOptions bad = options();
+  bad.shard_index = 3;
+  bad.shard_count = 3;
+  EXPECT_THROW(run_sweep(c, bad), UsageError);
+}
+
+TEST_F(Sweep, RecordsCarryTheFiguresAndAgreeWithTheBuild) {
+  const SweepConfig c = parse_sweep_config(small_config(), "test");
+  run_sweep(c, options());
+  size_t checked = 0;
+  for (const RunSpec& r : c.runs) {
+    const auto j = nlohmann::json::parse(read_file(dir_ / "records" / (r.run_id() + ".json")));
+    EXPECT_EQ(j["schema_version"], 1);
+    EXPECT_EQ(j["config"], r.config_json());
+    EXPECT_TRUE(j["build"]["verified_lossless"].get<bool>());
+    EXPECT_GT(j["voxels"].get<uint64_t>(), 0u);
+    EXPECT_GT(j["structure"]["bytes"].get<uint64_t>(), 0u);
+    EXPECT_GT(j["build"]["calibration_s"].get<double>(), 0.0);
+    if (r.trace) EXPECT_GT(j["trace"]["hit_pixels"].get<uint64_t>(), 0u);
+    ++checked;
+  }
+  EXPECT_EQ(checked, c.runs.size());
+}
+
+TEST_F(Sweep, DryRunRunsNothing) {
+  SweepOptions o = options();
+  o.dry_run = true;
+  const SweepSummary s = run_sweep(parse_sweep_config(small_config(), "test"), o);
+  EXPECT_EQ(s.executed, 0u);
+  EXPECT_FALSE(fs::exists(dir_ / "records"));
+}
+
+}  // namespace
+}  // namespace ssv
