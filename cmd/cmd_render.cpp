@@ -13,24 +13,10 @@
 #include "raytrace/image/png_write.h"
 #include "raytrace/render/render.h"
 #include "raytrace/render/render_gl.h"
+#include "raytrace/view/viewer.h"
 #include "structures/structure_file.h"
 
 namespace ssv::cmd {
-namespace {
-
-// The scene a structure was built from, from the build.json beside it (for its views).
-std::string scene_of(const std::filesystem::path& file) {
-  const auto rec = file.parent_path() / "build.json";
-  std::error_code ec;
-  if (!std::filesystem::exists(rec, ec)) return {};
-  try {
-    return nlohmann::json::parse(read_file(rec)).at("input").value("spec", "");
-  } catch (const std::exception&) {
-    return {};
-  }
-}
-
-}  // namespace
 
 Action add_render(CLI::App& app) {
   auto* sub = app.add_subcommand("render", "Ray-trace a structure file to a PNG (GL compute or C++ reference)");
@@ -62,7 +48,7 @@ Action add_render(CLI::App& app) {
     req.shadows = !o->no_shadows;
     req.threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
     const std::string views = o->views.empty() ? std::string() : read_file(o->views);
-    const std::string scene = scene_of(o->file);
+    const std::string scene = view::scene_of(o->file);
     if (!o->orbit.empty()) {
       double yaw, pitch, dist;
       char c1, c2;

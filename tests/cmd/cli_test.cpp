@@ -10,29 +10,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "tests/test_exe.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string exe() {
-  const char* e = std::getenv("SSVDAG_EXE");
-  return e ? e : std::string(SSVDAG_BINARY_DIR) + "/ssvdag";
-}
-
-struct Run {
-  int code;
-  std::string out;
-};
-
-Run run(const std::string& args) {
-  const std::string cmd = exe() + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using ssv::test::ExeRun;
+ExeRun run(const std::string& args) { return ssv::test::run_ssvdag(args); }
 
 std::string slurp(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);

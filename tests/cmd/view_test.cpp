@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/test_exe.h"
 #include "common/grid.h"
 #include "raytrace/render/camera.h"
 #include "raytrace/view/viewer.h"
@@ -121,24 +122,9 @@ TEST(ViewCamera, RgbaToRgbTakesTheLowThreeBytes) {
 // ---------------------------------------------------------------------------------------
 // The executable
 
-std::string exe() {
-  const char* e = std::getenv("SSVDAG_EXE");
-  return e ? e : std::string(SSVDAG_BINARY_DIR) + "/ssvdag";
-}
-
-struct Proc {
-  int code;
-  std::string out;
-};
-
-Proc sh(const std::string& cmd) {
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+std::string exe() { return ssv::test::ssvdag_exe(); }
+using Proc = ssv::test::ExeRun;
+Proc sh(const std::string& cmd) { return ssv::test::run_shell(cmd); }
 
 std::string slurp(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);

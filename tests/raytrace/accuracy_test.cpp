@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/test_exe.h"
 #include "builders/mesh/scene_load.h"
 #include "raytrace/accuracy/accuracy.h"
 #include "raytrace/accuracy/embree_scene.h"
@@ -125,14 +126,8 @@ TEST(Accuracy, StatueDepthErrorHalvesPerLevel) {
 
 // The command: one JSON record per level with the figures; usage errors exit 2.
 std::pair<int, std::string> run_exe(const std::string& args) {
-  const char* e = std::getenv("SSVDAG_EXE");
-  const std::string cmd = (e ? std::string(e) : std::string(SSVDAG_BINARY_DIR) + "/ssvdag") + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  const int status = ::pclose(p);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  const auto r = ssv::test::run_ssvdag(args);
+  return {r.code, r.out};
 }
 
 TEST(AccuracyCli, OneJsonRecordPerLevel) {

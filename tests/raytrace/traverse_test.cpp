@@ -148,10 +148,9 @@ std::vector<SsvRay> stress_rays(int levels, const std::vector<uint64_t>& codes, 
   return rays;
 }
 
-void check_against_reference(const std::vector<uint64_t>& codes, int levels, int rays_count, uint64_t seed) {
-  std::unordered_set<uint64_t> vox(codes.begin(), codes.end());
+std::vector<Structure> traced_structures(const std::vector<uint64_t>& codes, int levels, std::vector<Format> formats) {
   StructureRequest req;
-  req.formats = {Format::kSvdag, Format::kEsvdag, Format::kUssvdag, Format::kSsvdag};
+  req.formats = std::move(formats);
   Reducer red(reduce_options_for(req, levels));
   red.consume(test::to_bricks(codes));
   const auto r = red.finish();
@@ -159,7 +158,12 @@ void check_against_reference(const std::vector<uint64_t>& codes, int levels, int
   in.grid.levels = levels;
   in.grid.size = 1;
   in.voxels = r.svo.voxels;
-  const auto structures = encode_all(r, in, req);
+  return encode_all(r, in, req);
+}
+
+void check_against_reference(const std::vector<uint64_t>& codes, int levels, int rays_count, uint64_t seed) {
+  std::unordered_set<uint64_t> vox(codes.begin(), codes.end());
+  const auto structures = traced_structures(codes, levels, {Format::kSvdag, Format::kEsvdag, Format::kUssvdag, Format::kSsvdag});
   const auto rays = stress_rays(levels, codes, seed, rays_count);
   int hits = 0;
   for (const SsvRay& ray : rays) {
@@ -199,16 +203,7 @@ TEST(Traverse, MatchesFlatDdaAtDeepLevels) {
     }
     // Aim most rays at the clusters, so the hits are not all misses.
     std::unordered_set<uint64_t> vox(codes.begin(), codes.end());
-    StructureRequest req;
-    req.formats = {Format::kSvdag, Format::kSsvdag};
-    Reducer red(reduce_options_for(req, levels));
-    red.consume(test::to_bricks(codes));
-    const auto r = red.finish();
-    EncodeInput in;
-    in.grid.levels = levels;
-    in.grid.size = 1;
-    in.voxels = r.svo.voxels;
-    const auto structures = encode_all(r, in, req);
+    const auto structures = traced_structures(codes, levels, {Format::kSvdag, Format::kSsvdag});
     int hits = 0;
     const int count = levels >= 20 ? 40 : 200;
     for (int i = 0; i < count; ++i) {
