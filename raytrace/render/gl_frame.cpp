@@ -1,5 +1,8 @@
 #include "raytrace/render/gl_frame.h"
 
+#include <algorithm>
+#include <cstdlib>
+
 #include <cstring>
 #include <string>
 
@@ -25,15 +28,30 @@ const char* layout_prefix(Format f) {
 
 // #version, the shims, the buffers, the format's layout header and its bindings to the
 // format interface, then the generic traversal (and, for the shading pass, shade.h).
-std::string program_source(Format f, bool shading) {
+// A structure larger than one storage buffer is split into up to kMaxChunks buffers of
+// 2^chunk_shift words (bindings 0, 4, 5, 6), read through SSV_WORDS.
+std::string words_source(size_t chunks, int chunk_shift) {
+  if (chunks <= 1) return "layout(std430, binding = 0) readonly buffer SsvWords { uint ssv_words[]; };\n";
+  std::string s;
+  for (size_t c = 0; c < chunks; ++c)
+    s += "layout(std430, binding = " + std::to_string(c == 0 ? 0 : 3 + c) + ") readonly buffer SsvWords" +
+         std::to_string(c) + " { uint ssv_words" + std::to_string(c) + "[]; };\n";
+  s += "uint ssv_words_at(uint i) {\n"
+       "  uint c = i >> " + std::to_string(chunk_shift) + "u;\n"
+       "  uint o = i & " + std::to_string((1u << chunk_shift) - 1) + "u;\n";
+  for (size_t c = 0; c + 1 < chunks; ++c) s += "  if (c == " + std::to_string(c) + "u) return ssv_words" + std::to_string(c) + "[o];\n";
+  s += "  return ssv_words" + std::to_string(chunks - 1) + "[o];\n}\n#define SSV_WORDS(i) ssv_words_at(i)\n";
+  return s;
+}
+
+std::string program_source(Format f, bool shading, size_t chunks, int chunk_shift) {
   const std::string p = layout_prefix(f);
   std::string s =
       "#version 450 core\n"
       "layout(local_size_x = " + std::to_string(kGroup) + ") in;\n"
       "#define SSV_PRECISE precise\n"
       "#define SSV_INF uintBitsToFloat(0x7F800000u)\n"
-      "#define SSV_TFUNC\n"
-      "layout(std430, binding = 0) readonly buffer SsvWords { uint ssv_words[]; };\n";
+      "#define SSV_TFUNC\n" + words_source(chunks, chunk_shift);
   s += inline_embedded("raytrace/shaders/trace_types.h");
   s += "layout(std430, binding = 1) readonly buffer SsvRays { SsvRay ssv_rays[]; };\n"
        "layout(std430, binding = 2) buffer SsvHits { SsvHit ssv_hits[]; };\n"
@@ -97,6 +115,35 @@ Format traced_format(const Structure& s) {
   return s.info().format;
 }
 
+constexpr size_t kMaxChunks = 4;
+
+// The chunk size: the largest power of two of words under the driver's storage block
+// limit (or under $SSVDAG_GL_MAX_BUFFER_WORDS, to exercise splitting on small scenes).
+int chunk_shift_for() {
+  uint64_t limit = uint64_t(gl::max_storage_block_bytes()) / 4;
+  if (const char* e = std::getenv("SSVDAG_GL_MAX_BUFFER_WORDS")) limit = std::min<uint64_t>(limit, std::strtoull(e, nullptr, 10));
+  int shift = 0;
+  while (shift < 31 && (uint64_t(2) << shift) <= limit) ++shift;
+  return shift;
+}
+
+size_t chunk_count(const Structure& s, int shift) {
+  const size_t words = s.words().size();
+  const size_t chunks = (words + (size_t(1) << shift) - 1) >> shift;
+  if (chunks > kMaxChunks)
+    throw gl::GpuError("structure of " + std::to_string(words * 4) + " bytes does not fit " + std::to_string(kMaxChunks) +
+                       " storage buffers of " + std::to_string((uint64_t(4) << shift)) + " bytes (the driver's limit)");
+  return std::max<size_t>(chunks, 1);
+}
+
+std::vector<gl::StorageBuffer> upload_chunks(const Structure& s, int shift) {
+  std::vector<gl::StorageBuffer> out;
+  const auto w = s.words();
+  const size_t n = chunk_count(s, shift), size = size_t(1) << shift;
+  for (size_t c = 0; c < n; ++c) out.emplace_back(w.subspan(c * size, std::min(size, w.size() - c * size)));
+  return out;
+}
+
 bool same_rays(const View& a, const View& b) {
   return a.eye == b.eye && a.target == b.target && a.up == b.up && a.fov_y_deg == b.fov_y_deg;
 }
@@ -111,10 +158,13 @@ GlFrameRenderer::GlFrameRenderer(const Structure& s, int width, int height)
       grid_(s.info().grid),
       width_(width),
       height_(height),
-      trace_(program_source(format_, false), std::string(format_name(format_)) + " primary rays"),
-      shade_(program_source(format_, true), std::string(format_name(format_)) + " shadows and shading"),
+      chunk_shift_(chunk_shift_for()),
+      trace_(program_source(format_, false, chunk_count(s, chunk_shift_), chunk_shift_),
+             std::string(format_name(format_)) + " primary rays"),
+      shade_(program_source(format_, true, chunk_count(s, chunk_shift_), chunk_shift_),
+             std::string(format_name(format_)) + " shadows and shading"),
       // Uploaded once: the structure stays on the GPU for every frame.
-      words_(s.words()),
+      words_(upload_chunks(s, chunk_shift_)),
       rays_(gl::StorageBuffer::zeros(size_t(checked_pixels(width, height)) * kRayWords)),
       hits_(gl::StorageBuffer::zeros(size_t(pixels()) * kHitWords)),
       rgba_(gl::StorageBuffer::zeros(pixels())) {
@@ -160,7 +210,7 @@ void GlFrameRenderer::prepare(const View& v, bool shadows) {
   shade_.set("u_shadows", uint32_t(shadows));
   shade_.set("u_origin", glm::vec3(origin[0], origin[1], origin[2]));
   shade_.set("u_light", glm::vec3(light[0], light[1], light[2]));
-  words_.bind(0);
+  for (size_t c = 0; c < words_.size(); ++c) words_[c].bind(c == 0 ? 0 : uint32_t(3 + c));
   rays_.bind(1);
   hits_.bind(2);
   rgba_.bind(3);

@@ -66,8 +66,10 @@ class GlFrameRenderer {
   int levels_;
   GridSpec grid_;
   int width_ = 0, height_ = 0;
+  int chunk_shift_;  // words per structure buffer: 2^chunk_shift_ (before the programs)
   gl::ComputeProgram trace_, shade_;
-  gl::StorageBuffer words_, rays_, hits_, rgba_;
+  std::vector<gl::StorageBuffer> words_;  // the structure, split when over the driver's limit
+  gl::StorageBuffer rays_, hits_, rgba_;
   bool rays_valid_ = false;
   View rays_view_;  // the camera of the rays on the GPU, when rays_valid_
 };

@@ -5,6 +5,7 @@
      ssv_read16(buf, i)  the i-th 16-bit half-word (little-endian halves of the words)
    In GLSL the program declares the buffer before including this file:
      layout(std430, binding = 0) readonly buffer SsvWords { uint ssv_words[]; };
+   (or, for a structure larger than one buffer, several, and SSV_WORDS(i) to read them)
    and `buf` is a dummy argument. Headers use only the common subset: scalar uint math,
    no pointers, no recursion, out parameters through SSV_OUT. */
 #ifndef SSV_LAYOUT_SHIM_H
@@ -20,7 +21,12 @@
 #define ssv_uint uint
 #define SSV_BUF uint
 #define ssv_popcount(x) uint(bitCount(x))
+#ifdef SSV_WORDS
+/* A structure split over several storage buffers: the program defines SSV_WORDS(i). */
+SSV_FUNC ssv_uint ssv_read32(SSV_BUF buf, ssv_uint i) { return SSV_WORDS(i); }
+#else
 SSV_FUNC ssv_uint ssv_read32(SSV_BUF buf, ssv_uint i) { return ssv_words[i]; }
+#endif
 #else
 #include <cstdint>
 typedef uint32_t ssv_uint;

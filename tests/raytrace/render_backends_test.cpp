@@ -71,5 +71,32 @@ TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
   EXPECT_EQ(compared, 24);
 }
 
+// A structure over the driver's storage block limit is split over several buffers; force
+// tiny buffers so the split path is exercised on a small scene.
+TEST(RenderBackends, SplitStructureBuffersTraceTheSame) {
+  std::string why;
+  ASSERT_TRUE(gl::GlContext::available(&why)) << why;
+  const auto structures = scene_structures("plant", 8);
+  for (const Structure& s : structures) {
+    RenderRequest req;
+    req.width = 64;
+    req.height = 40;
+    req.view = named_view("proc:plant", "overview");
+    const uint64_t words = s.words().size();
+    // 4 chunks at most: pick a power of two that needs 2..4 of them.
+    uint64_t chunk = 1;
+    while (chunk * 4 < words) chunk <<= 1;
+    ASSERT_GT(words, chunk) << "structure too small to split";
+    ::setenv("SSVDAG_GL_MAX_BUFFER_WORDS", std::to_string(chunk).c_str(), 1);
+    const RenderOutput g = render_gl(s, req);
+    ::setenv("SSVDAG_GL_MAX_BUFFER_WORDS", std::to_string(chunk / 4).c_str(), 1);
+    EXPECT_THROW(render_gl(s, req), gl::GpuError) << "more than 4 chunks must be a clear error";
+    ::unsetenv("SSVDAG_GL_MAX_BUFFER_WORDS");
+    const RenderOutput c = render_cpu(s, req);
+    EXPECT_EQ(hit_voxel_hash(c.hits), hit_voxel_hash(g.hits)) << format_name(s.info().format);
+    EXPECT_GT(g.hit_pixels, 100u);
+  }
+}
+
 }  // namespace
 }  // namespace ssv
