@@ -18,6 +18,7 @@ struct TraceSpec {
   std::string camera;
   int width = 256, height = 144, frames = 3;
   bool shadows = true;
+  bool accuracy = false;  // also compare the cpu backend's rays with Embree on the mesh
 };
 
 // One point of the sweep. Its canonical JSON (config_json) names it: run_id is its hash.

@@ -22,6 +22,8 @@ nlohmann::json RunSpec::config_json() const {
   if (trace)
     j["trace"] = {{"backend", trace->backend}, {"camera", trace->camera}, {"width", trace->width},
                   {"height", trace->height}, {"frames", trace->frames}, {"shadows", trace->shadows}};
+  // Only when set, so that adding the option left every existing run id unchanged.
+  if (trace && trace->accuracy) j["trace"]["accuracy"] = true;
   else
     j["trace"] = nullptr;
   return j;
@@ -103,6 +105,7 @@ SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origi
         s.height = t.value("height", 144);
         s.frames = t.value("frames", 3);
         s.shadows = t.value("shadows", true);
+        s.accuracy = t.value("accuracy", false) && b == "cpu";
         traces.push_back(s);
       }
     trace_max_levels = t.value("max_levels", kMaxLevels);

@@ -13,6 +13,8 @@
 #include "common/machine.h"
 #include "common/version.h"
 #include "experiments/reference_storage.h"
+#include "raytrace/accuracy/accuracy.h"
+#include "raytrace/accuracy/embree_scene.h"
 #include "experiments/sweep.h"
 #include "raytrace/render/render.h"
 #include "raytrace/render/render_gl.h"
@@ -317,6 +319,7 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
       ++sum.builds;
       for (const RunSpec& r : need) built.insert(cache_name(r));
     }
+    std::unique_ptr<EmbreeScene> mesh;  // ground truth, built once per group when asked for
     for (const RunSpec& r : runs) {
       progress.show(n_done, describe(r));
       const std::string n = cache_name(r);
@@ -349,6 +352,21 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
                       {"threads", meta["threads"]},
                       {"calibration_s", calibration}};
       rec["trace"] = r.trace ? trace_record(s, r, {}, threads) : nlohmann::json();
+      if (r.trace && r.trace->accuracy) {
+        if (!sc.soup) sc.soup = load_scene(k.first, opt.data_root, &sc.info);
+        if (!mesh) mesh = std::make_unique<EmbreeScene>(*sc.soup, i.grid, threads);
+        AccuracyRequest areq;
+        areq.view = named_view(r.scene, r.trace->camera);
+        areq.width = r.trace->width;
+        areq.height = r.trace->height;
+        areq.frames = r.trace->frames;
+        areq.threads = threads;
+        AccuracyLevel level;
+        level.levels = r.levels;
+        level.structure = i;
+        level.result = measure_accuracy(s, *mesh, mesh_diagonal_voxels(*sc.soup, i.grid), areq);
+        rec["accuracy"] = accuracy_json(r.scene, level, areq);
+      }
       rec["reference_storage"] = r.reference_storage ? reference_storage(s, dir).to_json() : nlohmann::json();
       write_file_atomic(records / (r.run_id() + ".json"), rec.dump(2) + "\n");
       ++sum.executed;
