@@ -19,13 +19,14 @@ nlohmann::json RunSpec::config_json() const {
                       {"ordering", ordering ? nlohmann::json(ordering_name(*ordering)) : nlohmann::json()},
                       {"pointer_compaction", compaction},
                       {"reference_storage", reference_storage}};
-  if (trace)
+  if (trace) {
     j["trace"] = {{"backend", trace->backend}, {"camera", trace->camera}, {"width", trace->width},
                   {"height", trace->height}, {"frames", trace->frames}, {"shadows", trace->shadows}};
-  // Only when set, so that adding the option left every existing run id unchanged.
-  if (trace && trace->accuracy) j["trace"]["accuracy"] = true;
-  else
+    // Only when set, so that adding the option left every existing run id unchanged.
+    if (trace->accuracy) j["trace"]["accuracy"] = true;
+  } else {
     j["trace"] = nullptr;
+  }
   return j;
 }
 

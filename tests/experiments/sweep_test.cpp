@@ -56,7 +56,12 @@ TEST(SweepConfig, EnumeratesTheProductOfItsAxes) {
   for (const RunSpec& r : c.runs) ids.insert(r.run_id());
   EXPECT_EQ(ids.size(), c.runs.size()) << "run ids must be unique";
   size_t traced = 0;
-  for (const RunSpec& r : c.runs) traced += r.trace.has_value();
+  for (const RunSpec& r : c.runs) {
+    traced += r.trace.has_value();
+    // The record's config (and so the run id) says whether and how the run traces.
+    EXPECT_EQ(r.config_json()["trace"].is_null(), !r.trace.has_value());
+    if (r.trace) EXPECT_EQ(r.config_json()["trace"]["backend"], r.trace->backend);
+  }
   EXPECT_EQ(traced, size_t(2 * 2 * 2));
   // The id is a function of the configuration only.
   EXPECT_EQ(parse_sweep_config(small_config(), "again").runs[3].run_id(), c.runs[3].run_id());
