@@ -458,6 +458,16 @@ void Reducer::consume(std::span<const Brick> bricks) {
   if (tree_) tree_->consume(bricks);
 }
 
+template <bool Sym>
+Dag<Sym> Reducer::take(Builder<Sym>& b, Matching m) {
+  b.finish();
+  Dag<Sym> d;
+  d.levels_ = std::move(b.levels());
+  d.root_ = b.root();
+  d.matching_ = m;
+  return d;
+}
+
 Reducer::Result Reducer::finish() {
   if (!any_) throw InputError("the scene produced no voxels");
   Result r;
@@ -469,30 +479,9 @@ Reducer::Result Reducer::finish() {
     s.levels_ = std::move(svo_->bytes_);
     r.svo_stream = std::move(s);
   }
-  if (plain_) {
-    plain_->finish();
-    PlainDag d;
-    d.levels_ = std::move(plain_->levels());
-    d.root_ = plain_->root();
-    d.matching_ = Matching::kIdentity;
-    r.plain = std::move(d);
-  }
-  if (tree_) {
-    tree_->finish();
-    PlainDag d;
-    d.levels_ = std::move(tree_->levels());
-    d.root_ = tree_->root();
-    d.matching_ = Matching::kIdentity;
-    r.tree = std::move(d);
-  }
-  if (sym_) {
-    sym_->finish();
-    SymDag d;
-    d.levels_ = std::move(sym_->levels());
-    d.root_ = sym_->root();
-    d.matching_ = opt_.sym_matching;
-    r.sym = std::move(d);
-  }
+  if (plain_) r.plain = take(*plain_, Matching::kIdentity);
+  if (tree_) r.tree = take(*tree_, Matching::kIdentity);
+  if (sym_) r.sym = take(*sym_, opt_.sym_matching);
   return r;
 }
 

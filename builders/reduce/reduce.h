@@ -69,6 +69,9 @@ class Reducer {
   template <bool Sym>
   class Builder;
   class SvoCounter;
+  // Closes a builder and moves its levels into the graph type only the reducer can make.
+  template <bool Sym>
+  static Dag<Sym> take(Builder<Sym>& b, Matching m);
   ReduceOptions opt_;
   std::unique_ptr<Builder<false>> plain_;
   std::unique_ptr<Builder<true>> sym_;
