@@ -174,25 +174,15 @@ void build_group(Scene& sc, const std::string& spec, int levels, const std::vect
     const auto t1 = Clock::now();
     const auto result = red.finish();
     const double t_reduce = t_sink + since(t1);
-    // Encode and write each structure with the options of the runs that need it.
-    std::set<std::string> written;
-    for (const RunSpec& r : runs) {
-      const std::string name = cache_name(r);
-      if (written.count(name)) continue;
-      written.insert(name);
-      StructureRequest one = req;
-      one.formats = {r.format};
-      one.encode.ordering = r.ordering.value_or(Ordering::kRefs);
-      one.encode.compact_pointers = r.compaction;
-      const auto te = Clock::now();
-      const auto s = encode_all(result, EncodeInput{grid, result.svo.voxels}, one);
-      const double t_enc = since(te);
+    // Checks a structure against the stream it was built from, then caches it with the
+    // record of its build.
+    auto store = [&](const Structure& st, const std::string& name, double t_enc) {
       uint64_t h = 0xCBF29CE484222325ull;
-      decode_bricks(s[0], [&](std::span<const Brick> b) { h = fnv1a64(b.data(), b.size() * sizeof(Brick), h); });
+      decode_bricks(st, [&](std::span<const Brick> b) { h = fnv1a64(b.data(), b.size() * sizeof(Brick), h); });
       if (h != stream_hash)
         throw VerifyError(spec + " L" + std::to_string(levels) + ": " + name + " does not decode to the voxels it was built from");
-      write_structure(dir / (name + ".ssv"), s[0]);
-      nlohmann::json meta = {
+      write_structure(dir / (name + ".ssv"), st);
+      const nlohmann::json meta = {
           {"input", vox ? base["input"] : nlohmann::json{{"spec", spec}, {"path", sc.info.resolved}, {"sha256", sc.info.sha256},
                                                          {"triangles", sc.info.triangles},
                                                          {"degenerate_triangles", sc.info.degenerate}}},
@@ -204,24 +194,30 @@ void build_group(Scene& sc, const std::string& spec, int levels, const std::vect
           {"threads", threads},
           {"git_revision", git_revision()}};
       write_file_atomic(dir / (name + ".json"), meta.dump(2));
+    };
+    // Encode and write each structure with the options of the runs that need it.
+    std::set<std::string> written;
+    for (const RunSpec& r : runs) {
+      const std::string name = cache_name(r);
+      if (written.count(name)) continue;
+      written.insert(name);
+      StructureRequest one = req;
+      one.formats = {r.format};
+      one.encode.ordering = r.ordering.value_or(Ordering::kRefs);
+      one.encode.compact_pointers = r.compaction;
+      const auto te = Clock::now();
+      const auto st = encode_all(result, EncodeInput{grid, result.svo.voxels}, one);
+      store(st[0], name, since(te));
     }
     if (!vox) {
       // The voxelization cache, written even when no run asked for the SVO.
-      const auto s = encode_all(result, EncodeInput{grid, result.svo.voxels}, [&] {
+      if (!written.count("svo")) {
         StructureRequest v = req;
         v.formats = {Format::kSvo};
-        return v;
-      }());
-      if (!written.count("svo")) write_structure(vox_file, s[0]);
-      nlohmann::json meta = {{"input", {{"spec", spec}, {"path", sc.info.resolved}, {"sha256", sc.info.sha256},
-                                        {"triangles", sc.info.triangles}, {"degenerate_triangles", sc.info.degenerate}}},
-                             {"timings_s", {{"read", t_read}, {"voxelize", t_vox}, {"reduce", t_reduce}, {"encode", 0.0},
-                                            {"total", t_read + t_vox + t_reduce}}},
-                             {"voxelization_from_cache", false},
-                             {"peak_rss_bytes", peak_rss_bytes()},
-                             {"threads", threads},
-                             {"git_revision", git_revision()}};
-      if (!written.count("svo")) write_file_atomic(dir / "svo.json", meta.dump(2));
+        const auto te = Clock::now();
+        const auto st = encode_all(result, EncodeInput{grid, result.svo.voxels}, v);
+        store(st[0], "svo", since(te));
+      }
       vox = load_structure(vox_file);
       base = nlohmann::json::parse(read_file(dir / "svo.json"));
     }
