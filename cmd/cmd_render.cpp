@@ -67,8 +67,7 @@ Action add_render(CLI::App& app) {
     write_png(o->out, uint32_t(req.width), uint32_t(req.height), rgb);
     const double med = median(r.frame_seconds);
     const uint64_t rays = r.primary_rays + r.shadow_rays;
-    char hash[17];
-    std::snprintf(hash, sizeof hash, "%016llx", (unsigned long long)hit_voxel_hash(r.hits));
+    const std::string hash = hex64(hit_voxel_hash(r.hits));
     const StructureInfo& i = s.info();
     nlohmann::json j = {{"backend", r.backend},
                         {"device", r.device},

@@ -29,13 +29,7 @@ nlohmann::json structure_json(const Structure& s) {
                       {"mib", i.mib()},
                       {"bits_per_voxel", i.bits_per_voxel()},
                       {"buffer_bytes", s.words().size() * 4},
-                      {"content_hash", nlohmann::json(
-                          [&] {
-                            char buf[17];
-                            std::snprintf(buf, sizeof buf, "%016llx",
-                                          (unsigned long long)fnv1a64(s.words().data(), s.words().size() * 4));
-                            return std::string(buf);
-                          }())}};
+                      {"content_hash", hex64(fnv1a64(s.words().data(), s.words().size() * 4))}};
   j["matching"] = format_is_symmetric(i.format) ? matching_name(i.matching) : "identity";
   if (format_is_compact(i.format)) {
     j["ordering"] = ordering_name(i.ordering);

@@ -32,9 +32,7 @@ nlohmann::json RunSpec::config_json() const {
 
 std::string RunSpec::run_id() const {
   const std::string c = config_json().dump();  // nlohmann::json sorts object keys
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)fnv1a64(c.data(), c.size()));
-  return buf;
+  return hex64(fnv1a64(c.data(), c.size()));
 }
 
 namespace {

@@ -41,12 +41,6 @@ std::string cache_name(const RunSpec& r) {
   return n;
 }
 
-std::string hex64(uint64_t v) {
-  char b[17];
-  std::snprintf(b, sizeof b, "%016llx", (unsigned long long)v);
-  return b;
-}
-
 // A fixed pure-CPU workload that shares no code with the project (xorshift, sort and a
 // hash over 4 Mi words), timed in the same process as the builds and traces: throughput
 // is compared across runs and machines as a ratio to it, so a slowdown of the project's

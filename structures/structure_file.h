@@ -34,5 +34,7 @@ Structure load_structure(const std::filesystem::path& path);
 
 // FNV-1a 64 over bytes; also the build's content hash of a structure.
 uint64_t fnv1a64(const void* data, size_t n, uint64_t h = 0xCBF29CE484222325ull);
+// A 64-bit hash as the 16 lowercase hex digits every record uses.
+std::string hex64(uint64_t v);
 
 }  // namespace ssv
