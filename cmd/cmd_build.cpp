@@ -48,7 +48,7 @@ Action add_build(CLI::App& app) {
   auto* sub = app.add_subcommand("build", "Voxelize a mesh or procedural scene and encode the structures");
   struct Opts {
     std::string input, structures = "svo,svdag,esvdag,ussvdag,ssvdag", matching = "exact", ordering = "refs", out,
-                       data_root;
+                       data_root, leaf_size = "paper";
     int levels = 0, threads = 0;
     bool no_compaction = false, quiet = false;
   };
@@ -57,9 +57,12 @@ Action add_build(CLI::App& app) {
   sub->add_option("--levels,-L", o->levels, "Octree levels: resolution 2^L per axis")->required()->check(CLI::Range(2, 20));
   sub->add_option("--structures", o->structures, "Comma-separated: svo,svdag,esvdag,ussvdag,ssvdag");
   sub->add_option("--matching", o->matching, "Reflection matching for ussvdag/ssvdag")
-      ->check(CLI::IsMember({"exact", "paper"}));
+      ->check(CLI::IsMember({"exact", "paper", "symvox"}));
   sub->add_option("--ordering", o->ordering, "Node order in esvdag/ssvdag levels")
       ->check(CLI::IsMember({"refs", "refs-per-word"}));
+  sub->add_option("--leaf-size", o->leaf_size,
+                  "Leaves of every DAG format: paper (svdag/ussvdag/psvo 2^3 grids, esvdag/ssvdag 4^3 bricks), 2 or 4")
+      ->check(CLI::IsMember({"paper", "2", "4"}));
   sub->add_flag("--no-pointer-compaction", o->no_compaction, "All esvdag/ssvdag pointers 32-bit (ablation)");
   sub->add_option("--threads,-j", o->threads, "Worker threads (default: all hardware threads)");
   sub->add_option("--data-root", o->data_root, "Where relative mesh paths are looked up (default $SSVDAG_DATA or ../shared/data/meshes)");
@@ -71,9 +74,10 @@ Action add_build(CLI::App& app) {
     cfg.data_root = default_data_root(o->data_root);
     cfg.levels = o->levels;
     cfg.request.formats = parse_formats(o->structures);
-    cfg.request.matching = o->matching == "paper" ? Matching::kPaper : Matching::kExact;
+    cfg.request.matching = *parse_reflective_matching(o->matching);
     cfg.request.encode.ordering = *parse_ordering(o->ordering);
     cfg.request.encode.compact_pointers = !o->no_compaction;
+    if (o->leaf_size != "paper") cfg.request.encode.leaf = parse_leaf_size(o->leaf_size);
     cfg.threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
     cfg.progress = !o->quiet && stderr_is_terminal();
     BuildOutcome out = run_build(cfg);

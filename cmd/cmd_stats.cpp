@@ -33,6 +33,7 @@ Action add_stats(CLI::App& app) {
                         {"matching", matching_name(i.matching)},
                         {"world_origin", i.grid.origin},
                         {"world_size", i.grid.size}};
+    if (i.format != Format::kSvo) j["leaf_size"] = leaf_side(i.leaf);
     if (format_is_compact(i.format)) {
       j["ordering"] = ordering_name(i.ordering);
       j["pointer_compaction"] = i.compact_pointers;
@@ -45,6 +46,7 @@ Action add_stats(CLI::App& app) {
                 (unsigned long long)i.grid.resolution(), (unsigned long long)i.voxels);
     std::printf("  nodes %llu, bytes %llu (%.3f MiB), %.4f bits/voxel, matching %s\n", (unsigned long long)i.nodes(),
                 (unsigned long long)i.data_bytes, i.mib(), i.bits_per_voxel(), matching_name(i.matching));
+    if (i.format != Format::kSvo) std::printf("  leaves %d^3\n", leaf_side(i.leaf));
     if (format_is_compact(i.format))
       std::printf("  ordering %s, pointer compaction %s\n", ordering_name(i.ordering), i.compact_pointers ? "on" : "off");
     std::printf("  nodes per level:");

@@ -2,6 +2,8 @@
 #include <cstdlib>
 #include <memory>
 
+#include <sys/wait.h>
+
 #include "builders/mesh/scene_load.h"
 #include "cmd/commands.h"
 #include "common/errors.h"
@@ -19,7 +21,7 @@ Action add_sweep(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   sub->add_option("config", o->config, "Sweep config JSON (see experiments/*.json)")->required();
   sub->add_option("--out,-o", o->out, "Output directory (default out/<sweep name>)");
-  sub->add_option("--shard", o->shard, "i/n: run only runs with index % n == i (0 <= i < n)");
+  sub->add_option("--shard", o->shard, "i/n: run shard i of n (0 <= i < n): whole (scene, level) groups, balanced by estimated cost");
   sub->add_option("--data-root", o->data_root, "Where relative mesh paths are looked up ($SSVDAG_DATA, ../shared/data/meshes)");
   sub->add_flag("--force", o->force, "Redo runs and rebuild cached structures");
   sub->add_flag("--dry-run", o->dry_run, "List the runs and whether each is done; run nothing");
@@ -60,8 +62,11 @@ Action add_report(CLI::App& app) {
     std::string cmd = py + " '" + script.string() + "'";
     for (const auto& d : o->dirs) cmd += " '" + d + "'";
     if (!o->out.empty()) cmd += " --out '" + o->out + "'";
+    // The script's exit status passes through (3: no usable records in the directories).
     const int rc = std::system(cmd.c_str());
-    return rc == 0 ? int(kOk) : int(kOther);
+    if (rc == 0) return int(kOk);
+    const int code = rc > 0 && WIFEXITED(rc) ? WEXITSTATUS(rc) : int(kOther);
+    return code >= int(kVerifyFailed) && code <= int(kOther) ? code : int(kOther);
   };
 }
 

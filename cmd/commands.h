@@ -13,11 +13,13 @@ enum Exit : int { kOk = 0, kVerifyFailed = 1, kUsage = 2, kInput = 3, kFormat = 
 
 Action add_build(CLI::App& app);
 Action add_verify(CLI::App& app);
+Action add_compare(CLI::App& app);
 Action add_stats(CLI::App& app);
 Action add_render(CLI::App& app);
 Action add_sweep(CLI::App& app);
 Action add_report(CLI::App& app);
 Action add_view(CLI::App& app);
 Action add_accuracy(CLI::App& app);
+Action add_import(CLI::App& app), add_export(CLI::App& app);  // SymVox files in and out
 
 }  // namespace ssv::cmd

@@ -12,24 +12,26 @@
 
 namespace ssv {
 
-void write_file_atomic(const std::filesystem::path& path, std::initializer_list<std::span<const char>> pieces) {
+void write_file_atomic_streamed(const std::filesystem::path& path, const std::function<void(const ChunkWriter&)>& produce) {
   const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) throw Error(path.string() + ": cannot create: " + std::strerror(errno));
-  auto fail = [&](const char* what) {
-    const std::string why = std::strerror(errno);
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw Error(path.string() + ": " + what + ": " + why);
-  };
-  for (const auto& bytes : pieces) {
+  const ChunkWriter write = [&](std::span<const char> bytes) {
     size_t done = 0;
     while (done < bytes.size()) {
       const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
       if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) fail("write failed");
+      if (n <= 0) throw Error(path.string() + ": write failed: " + std::strerror(n < 0 ? errno : ENOSPC));
       done += size_t(n);
     }
+  };
+  try {
+    produce(write);
+  } catch (...) {
+    // Cleanup here only, so the descriptor is closed exactly once.
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
   }
   if (::close(fd) != 0) {
     ::unlink(tmp.c_str());
@@ -40,6 +42,12 @@ void write_file_atomic(const std::filesystem::path& path, std::initializer_list<
     ::unlink(tmp.c_str());
     throw Error(path.string() + ": rename failed: " + why);
   }
+}
+
+void write_file_atomic(const std::filesystem::path& path, std::initializer_list<std::span<const char>> pieces) {
+  write_file_atomic_streamed(path, [&](const ChunkWriter& write) {
+    for (const auto& bytes : pieces) write(bytes);
+  });
 }
 
 void write_file_atomic(const std::filesystem::path& path, std::span<const char> bytes) {

@@ -11,6 +11,7 @@
 #include "common/machine.h"
 #include "common/morton.h"
 #include "common/version.h"
+#include "structures/brick_cursor.h"
 #include "structures/decode.h"
 #include "structures/structure_file.h"
 
@@ -28,14 +29,17 @@ nlohmann::json structure_json(const Structure& s) {
                       {"bytes", i.data_bytes},
                       {"mib", i.mib()},
                       {"bits_per_voxel", i.bits_per_voxel()},
-                      {"buffer_bytes", s.words().size() * 4},
-                      {"content_hash", hex64(fnv1a64(s.words().data(), s.words().size() * 4))}};
+                      {"buffer_bytes", s.buffer_words() * 4},
+                      {"content_hash", hex64(content_hash(s))}};
   j["matching"] = format_is_symmetric(i.format) ? matching_name(i.matching) : "identity";
   if (format_is_compact(i.format)) {
     j["ordering"] = ordering_name(i.ordering);
     j["pointer_compaction"] = i.compact_pointers;
   }
-  if (i.format == Format::kSvo) j["traversable"] = false;
+  if (i.format == Format::kSvo)
+    j["traversable"] = false;
+  else
+    j["leaf_size"] = leaf_side(i.leaf);
   return j;
 }
 
@@ -63,26 +67,17 @@ class Progress {
 
 // Describes the first difference between two bricks at the same stream position; a
 // null side means that stream has ended.
-std::string describe_mismatch(const Brick* expected, const Brick* got) {
-  auto describe = [](uint64_t code, uint64_t bits, const char* what) {
-    const Coord3 c = morton_decode(code << 6 | unsigned(__builtin_ctzll(bits)));
-    return "voxel (" + std::to_string(c.x) + ", " + std::to_string(c.y) + ", " + std::to_string(c.z) + ") " + what;
-  };
-  const char* missing = "is in the voxelization but not in the structure";
-  const char* extra = "is in the structure but not in the voxelization";
-  if (!expected) return describe(got->code, got->bits, extra);
-  if (!got || expected->code < got->code) return describe(expected->code, expected->bits, missing);
-  if (got->code < expected->code) return describe(got->code, got->bits, extra);
-  const uint64_t diff = expected->bits ^ got->bits;
-  const uint64_t low = diff & (~diff + 1);
-  return (expected->bits & low) ? describe(expected->code, low, missing) : describe(got->code, low, extra);
+std::string describe_mismatch(const VoxelDifference& d) {
+  const Coord3 c = morton_decode(d.morton);
+  return "voxel (" + std::to_string(c.x) + ", " + std::to_string(c.y) + ", " + std::to_string(c.z) + ") " +
+         (d.in_first ? "is in the voxelization but not in the structure" : "is in the structure but not in the voxelization");
 }
 
 std::string first_difference(const std::vector<Brick>& a, const std::vector<Brick>& b) {
   size_t i = 0;
   while (i < a.size() && i < b.size() && a[i] == b[i]) ++i;
   if (i == a.size() && i == b.size()) return {};
-  return describe_mismatch(i < a.size() ? &a[i] : nullptr, i < b.size() ? &b[i] : nullptr);
+  return describe_mismatch(first_voxel_difference(i < a.size() ? &a[i] : nullptr, i < b.size() ? &b[i] : nullptr));
 }
 
 BuildOutcome run_build(const BuildConfig& cfg) {
@@ -151,6 +146,8 @@ BuildOutcome run_build(const BuildConfig& cfg) {
                   {"matching", matching_name(cfg.request.matching)},
                   {"ordering", ordering_name(cfg.request.encode.ordering)},
                   {"pointer_compaction", cfg.request.encode.compact_pointers},
+                  {"leaf_size", cfg.request.encode.leaf ? nlohmann::json(leaf_side(*cfg.request.encode.leaf))
+                                                        : nlohmann::json("paper")},
                   {"threads", cfg.threads}};
   // The SVO's node counts are always known, even when its bytes were not requested.
   j["svo_nodes_per_level"] = red.svo.nodes_per_level;
@@ -215,40 +212,57 @@ std::vector<VerifyItem> verify_build_dir(const std::filesystem::path& dir, int t
   std::array<double, 3> lo, hi;
   soup.bounds(lo, hi);
   const GridSpec grid = grid_for_bounds(lo, hi, levels);
-  std::vector<Brick> expected;
-  voxelize(soup, grid, threads, [&](std::span<const Brick> b) { expected.insert(expected.end(), b.begin(), b.end()); });
 
+  // Every structure is loaded (a large SVO as a stream) and pulled by a cursor from
+  // inside the voxelizer's sink, all in lockstep with one voxelization: memory is the
+  // structures plus a batch each, never the voxels.
   std::vector<VerifyItem> items;
+  std::vector<std::unique_ptr<Structure>> loaded;
+  std::vector<std::unique_ptr<StreamComparer>> cmp;
   for (auto& [name, s] : rec.at("structures").items()) {
     VerifyItem item;
     const auto f = parse_format(name);
     if (!f) throw InputError(json_path.string() + ": unknown structure '" + name + "'");
     item.format = *f;
     item.file = (dir / s.at("file").get<std::string>()).string();
+    std::unique_ptr<Structure> st;
+    std::unique_ptr<StreamComparer> c;
     try {
-      const Structure st = load_structure(item.file);
-      if (st.info().format != *f || st.info().levels != levels) throw FormatError(item.file + ": format or levels differ from build.json");
-      // Compare while decoding: nothing of the structure's size is materialised.
-      size_t pos = 0;
-      decode_bricks(st, [&](std::span<const Brick> b) {
-        for (const Brick& x : b) {
-          if (!item.message.empty()) return;
-          if (pos >= expected.size() || !(expected[pos] == x))
-            item.message = describe_mismatch(pos < expected.size() ? &expected[pos] : nullptr, &x);
-          ++pos;
-        }
-      });
-      if (item.message.empty() && pos < expected.size()) item.message = describe_mismatch(&expected[pos], nullptr);
-      item.ok = item.message.empty();
-      if (item.ok && st.info().voxels != rec.at("voxels").get<uint64_t>()) {
-        item.ok = false;
-        item.message = "voxel count in the file differs from build.json";
-      }
+      st = std::make_unique<Structure>(load_structure(item.file));
+      if (st->info().format != *f || st->info().levels != levels) throw FormatError(item.file + ": format or levels differ from build.json");
+      c = std::make_unique<StreamComparer>(open_brick_cursor(*st));
     } catch (const Error& e) {
-      item.ok = false;
       item.message = e.what();
+      st.reset();
+      c.reset();
     }
     items.push_back(item);
+    loaded.push_back(std::move(st));
+    cmp.push_back(std::move(c));
+  }
+  // A structure whose decoding fails (e.g. its file cannot be read) drops out alone.
+  auto guarded = [&](size_t i, auto&& step) {
+    if (!cmp[i]) return;
+    try {
+      step(*cmp[i]);
+    } catch (const Error& e) {
+      items[i].message = e.what();
+      cmp[i].reset();
+    }
+  };
+  voxelize(soup, grid, threads, [&](std::span<const Brick> b) {
+    for (size_t i = 0; i < cmp.size(); ++i) guarded(i, [&](StreamComparer& c) { c.feed(b); });
+  });
+  const uint64_t recorded = rec.at("voxels").get<uint64_t>();
+  for (size_t i = 0; i < cmp.size(); ++i) {
+    guarded(i, [](StreamComparer& c) { c.finish(); });
+    VerifyItem& item = items[i];
+    if (!cmp[i]) continue;
+    if (cmp[i]->difference())
+      item.message = describe_mismatch(*cmp[i]->difference());
+    else if (loaded[i]->info().voxels != recorded)
+      item.message = "voxel count in the file differs from build.json";
+    item.ok = item.message.empty();
   }
   return items;
 }

@@ -8,8 +8,10 @@ machine-readable summary.
 
 Reads DIR/records/*.json (experiments/RECORD_FORMAT.md, schema_version 1) of every DIR,
 merges them by run_id (a later DIR on the command line wins; within a DIR, files in name
-order), and writes OUTDIR/report.md, OUTDIR/summary.json and OUTDIR/*.png (default OUTDIR:
-the first DIR). Records of an unknown schema_version or kind are skipped with a warning;
+order), and writes OUTDIR/report.md, OUTDIR/summary.json, OUTDIR/*.png and each paper-layout
+table (experiments/report_tables.py) as OUTDIR/<table>.csv and OUTDIR/<table>.tex (booktabs)
+(default OUTDIR: the first DIR). No usable record in any DIR is an error (exit 3, nothing
+written). Records of an unknown schema_version or kind are skipped with a warning;
 unknown fields are ignored; missing fields leave cells empty ("-") and are listed at the end
 of the report. The paper's figures come from experiments/paper_tables.json (generated once
 by experiments/paper_tables_from_csv.py). Needs python3 and, for the plots, matplotlib
@@ -25,6 +27,7 @@ import sys
 from collections import OrderedDict, defaultdict
 
 from report_records import *  # noqa: F401,F403  (records, helpers, paper tables)
+from report_tables import headline, index, paper_cells, plain, table1, table2, variants, write_tables
 
 
 
@@ -40,6 +43,7 @@ class Report:
         self.summary = OrderedDict()
         self.missing = []
         self.plots = []
+        self.files = []
         self.plt = None
         self.plot_error = None
 
@@ -145,11 +149,19 @@ class Report:
     # ------------------------------------------------------------------ table 1
     def table1(self):
         self.add("## Table 1 layout: build", "")
+        t, _ = table1(self.runs, self.paper, self.paper_scene)
+        self.add(*t.md())
+        self.files += write_tables(self.outdir, "table1", [t])
+        self.summary["table1"] = plain(t.rows)
+        self.build_phases()
+
+    def build_phases(self):
+        self.add("### Build phases (one row per build)", "")
         with_t = [r for r in self.runs if r.total is not None]
         if not with_t:
             self.add("No record has `build.timings_s.total`; no build table.", "")
             self.note_missing("build.timings_s (no build table, no build-time plot)")
-            self.summary["table1"] = []
+            self.summary["builds"] = []
             return
         if len(with_t) < len(self.runs):
             self.note_missing(f"build.timings_s.total in {len(self.runs) - len(with_t)} of {len(self.runs)} records")
@@ -167,8 +179,6 @@ class Report:
                 key = (json.dumps(r.timings, sort_keys=True), r.peak_rss, r.machine.get("hostname"),
                        r.vox_from_cache)
                 builds.setdefault(key, []).append(r)
-            pscene = self.paper_scene(scene)
-            pb = self.paper.build.get((pscene, res)) if pscene else None
             def labels(rs):
                 return sorted({r.label() for r in rs}, key=lambda s: (sort_struct(s.split()[0]), s))
             for rs in sorted(builds.values(), key=lambda rs: [(sort_struct(s.split()[0]), s) for s in labels(rs)]):
@@ -187,9 +197,6 @@ class Report:
                                   voxels_per_calibration=norm,
                                   voxelization_from_cache=r0.vox_from_cache,
                                   cached_records=sum(r.cached for r in rs), records=len(rs))
-                if pb:
-                    row["paper"] = {"scene": pscene, "svdag_to_ssvdag_seconds": pb.get("svdag_to_ssvdag_seconds"),
-                                    "nonempty_voxels_millions": pb.get("nonempty_voxels_millions")}
                 out.append(row)
                 cells = [scene, res_label(res), fmega(voxels), ", ".join(structs)]
                 if multi_machine:
@@ -201,17 +208,12 @@ class Report:
                           fint(r0.threads), fmega(thr)]
                 if has_cal:
                     cells += [ffix(cal, 3), ffix(row["total_over_calibration"], 1), fmega(norm)]
-                if any(self.paper_scene(s) for s in self.scenes()):
-                    cells += [fsig(get(pb or {}, "nonempty_voxels_millions"), 3),
-                              fsig(get(pb or {}, "svdag_to_ssvdag_seconds"), 3)]
                 rows.append(cells)
         hdr = ["scene", "res", "voxels (M)", "structures"] + (["machine"] if multi_machine else []) + \
               (["voxels from cache"] if has_vc else [])
         hdr += [f"{p} s" for p in phases] + ["total s", "peak RSS MiB", "threads", "Mvoxels/s"]
         if has_cal:
             hdr += ["calibration s", "total / calibration", "Mvoxels per calibration"]
-        if any(self.paper_scene(s) for s in self.scenes()):
-            hdr += ["paper voxels (M)", "paper SVDAG->SSVDAG s"]
         align = "llrl" + "l" * (multi_machine + has_vc) + "r" * (len(hdr) - 4 - multi_machine - has_vc)
         self.add(md_table(hdr, rows, align), "")
         self.add("One row per distinct set of build timings (records that share one cached build are one row; "
@@ -221,10 +223,7 @@ class Report:
                     "is not a from-mesh build time" if has_vc else "") + ". Throughput = voxels / total." + (" Mvoxels per calibration = throughput x `build.calibration_s` (the time of a "
                              "fixed workload in the same process): compare it between machines as a ratio."
                              if has_cal else ""), "")
-        self.add("The paper's Table 1 times only the SVDAG -> SSVDAG conversion (out of core, "
-                 f"{self.paper.machine or 'the paper machine'}); our `total` runs from reading the mesh to "
-                 "encoding, and the nearest phase to the paper's figure is `reduce` + `encode`.", "")
-        self.summary["table1"] = out
+        self.summary["builds"] = out
         self.plot_build(out)
 
     # ------------------------------------------------------------------ table 2
@@ -253,87 +252,70 @@ class Report:
             self.summary["table2"] = []
             self.summary["ratios"] = []
             return
+        idx = index(self.runs)
+        vs = variants(self.runs)
+        self.add("One table per matching mode and leaf accounting present in the records: " +
+                 "; ".join(f"**{v.short}** ({v.title})" for v in vs) + ". Records without `leaf_size` were "
+                 "built with 4^3 leaves; the paper's SVDAG and USSVDAG figures use 2^3 leaves (one 32-bit word "
+                 "per 2^3 grid), its ESVDAG and SSVDAG 4^3 leaves.", "")
+        t2s, cell_sets = [], []
+        for v in vs:
+            t, c = table2(v, idx)
+            t2s.append(t)
+            cell_sets.append(c)
+            self.add(*t.md())
+        self.files += write_tables(self.outdir, "table2", t2s, [v.key for v in vs])
+        self.summary["table2"] = [OrderedDict(variant=v.key, title=v.title, rows=plain(t.rows))
+                                  for v, t in zip(vs, t2s)]
+        self.summary["paper_cells"] = []
+        for t in paper_cells(vs, cell_sets, self.paper, self.paper_scene):
+            self.add(*t.md())
+            self.files += write_tables(self.outdir, slug(t.name), [t])
+            self.summary["paper_cells"].append(OrderedDict(table=t.name, rows=plain(t.rows)))
+        hl = headline(vs, cell_sets, self.paper) if self.paper.ok else None
+        if hl is not None:
+            self.add(*hl.md())
+            self.files += write_tables(self.outdir, "headline", [hl])
+        self.summary["headline"] = plain(hl.rows) if hl is not None else []
+        self.reference_rows(sr)
+        self.ratios(sr)
+
+    def reference_rows(self, sr):
+        """OpenVDB and zstd-SVO storage per scene and resolution, and the per-scene plots."""
         refs = self.references()
         if not refs:
             self.note_missing("reference_storage (no OpenVDB / zstd SVO rows)")
         ref_rows = [("openvdb_file_bits_per_voxel", "OpenVDB file"),
                     ("openvdb_memory_bits_per_voxel", "OpenVDB memory"),
                     ("svo_zstd_bits_per_voxel", "SVO + zstd")]
-        out = []
-        self.add("Nodes in millions (construction graph, 2^3 leaves) and MiB of node data per structure and "
-                 "resolution; bits/voxel at the scene's top resolution. Reference storage rows (where "
-                 "recorded) give MiB = bits/voxel x voxels / 8 / 2^20. Options: exact matching, `refs` "
-                 "ordering, pointer compaction on, unless a row's label says otherwise (the ablation table "
-                 "has every variant).", "")
+        rows, out = [], []
         for scene in self.scenes():
             ress = sorted({k[1] for k in sr if k[0] == scene and k[1]})
             if not ress:
                 continue
-            top = ress[-1]
-            pscene = self.paper_scene(scene)
-            self.add(f"### {scene}", "")
             vox = {res: next((r.voxels for k, r in sr.items() if k[0] == scene and k[1] == res and r.voxels), None)
                    for res in ress}
-            self.add("Voxels: " + ", ".join(f"{res_label(res)} {fint(vox[res])}" for res in ress) + "", "")
-            hdr = ["structure"] + [f"{res_label(res)} {c}" for res in ress for c in ("nodes M", "MiB")] + \
-                  [f"bits/voxel @{res_label(top)}"]
-            rows = []
-            structs = sorted({k[2] for k in sr if k[0] == scene}, key=sort_struct)
-            for s in structs:
-                cells = [PAPER_NAME.get(s, s.upper())]
-                lab = None
-                rec_row = OrderedDict(scene=scene, row=s, by_resolution=OrderedDict())
-                for res in ress:
-                    r = sr.get((scene, res, s))
-                    if r is not None and r.label() != s:
-                        lab = r.label()
-                    cells += [fsig(r.nodes / 1e6, 3) if r is not None and r.nodes is not None else "-",
-                              fsig(r.mib, 3) if r is not None else "-"]
-                    if r is not None:
-                        rec_row["by_resolution"][str(res)] = OrderedDict(
-                            nodes=r.nodes, bytes=r.bytes, mib=r.mib, bits_per_voxel=r.bpv, voxels=r.voxels,
-                            options=r.label())
-                own = [res for res in ress if (scene, res, s) in sr]
-                rt = sr[(scene, own[-1], s)]
-                cells.append(fsig(rt.bpv, 3) + ("" if own[-1] == top else f" @{res_label(own[-1])}"))
-                if lab:
-                    cells[0] += f" [{lab}]"
-                rows.append(cells)
-                out.append(rec_row)
-            for key, name in ref_rows:
-                vals = {res: refs.get((scene, res)) for res in ress}
-                if not any(v and num(v[0].get(key)) is not None for v in vals.values()):
+            for res in ress:
+                v = refs.get((scene, res))
+                if not v:
                     continue
-                cells = [name + (f" (level {fint(next(v[0].get('svo_zstd_level') for v in vals.values() if v))})"
-                                 if key.startswith("svo_zstd") and any(v and v[0].get("svo_zstd_level") for v in
-                                                                       vals.values()) else "")]
-                rec_row = OrderedDict(scene=scene, row=name, by_resolution=OrderedDict())
-                for res in ress:
-                    v = vals[res]
-                    bpv = num(v[0].get(key)) if v else None
-                    voxels = (v[1] if v and v[1] else vox[res])
-                    mib = bpv * voxels / 8 / MIB if bpv is not None and voxels else None
-                    cells += ["-", fsig(mib, 3)]
-                    if bpv is not None:
-                        rec_row["by_resolution"][str(res)] = OrderedDict(bits_per_voxel=bpv, mib=mib)
-                v = vals[top]
-                cells.append(fsig(num(v[0].get(key)) if v else None, 3))
-                rows.append(cells)
-                out.append(rec_row)
-            if pscene:
-                for s in structs:
-                    if s not in PAPER_NAME:
+                voxels = v[1] or vox[res]
+                for key, name in ref_rows:
+                    bpv = num(v[0].get(key))
+                    if bpv is None:
                         continue
-                    cells = [f"paper {pscene} {PAPER_NAME[s]}"]
-                    for res in ress:
-                        cells += [fsig(self.paper.nodes_m(pscene, s, res), 3), fsig(self.paper.mib(pscene, s, res), 3)]
-                    cells.append(fsig(num(get(self.paper.mem.get((pscene, s, 65536), {}), "bits_per_voxel_64K")), 3)
-                                 + " @64K")
-                    rows.append(cells)
-            self.add(md_table(hdr, rows), "")
+                    if key.startswith("svo_zstd") and v[0].get("svo_zstd_level"):
+                        name += f" (level {fint(v[0].get('svo_zstd_level'))})"
+                    mib = bpv * voxels / 8 / MIB if voxels else None
+                    rows.append([scene, res_label(res), name, ffix(bpv, 3), ffix(mib, 2)])
+                    out.append(OrderedDict(scene=scene, resolution=res, row=name, bits_per_voxel=bpv, mib=mib))
+            structs = sorted({k[2] for k in sr if k[0] == scene}, key=sort_struct)
             self.plot_memory(scene, ress, structs, sr, refs, ref_rows, vox)
-        self.summary["table2"] = out
-        self.ratios(sr)
+        if rows:
+            self.add("### Reference storage of the same voxels", "")
+            self.add(md_table(["scene", "res", "storage", "bits/voxel", "MiB"], rows, "lllrr"), "")
+            self.add("MiB = bits/voxel x voxels / 8 / 2^20.", "")
+        self.summary["reference_storage"] = out
 
     def ratios(self, sr):
         self.add("### Memory ratios to SVDAG", "")
@@ -429,14 +411,14 @@ class Report:
         rows, out = [], []
 
         def key(k):
-            return (k[0], k[1] or 0, k[2] in COMPACT, k[2] in SYMMETRIC, k[3] or "", str(k[5]), k[4] or "")
+            return (k[0], k[1] or 0, k[2] in COMPACT, k[2] in SYMMETRIC, k[3] or "", str(k[5]), k[4] or "", k[6] or 0)
         for k in sorted(variants, key=key):
             r = variants[k]
             b = base.get((r.scene, r.res, "svdag"))
             row = OrderedDict(scene=r.scene, resolution=r.res, structure=r.structure,
                               layout="compact" if r.structure in COMPACT else "svdag",
                               symmetry=r.structure in SYMMETRIC, matching=r.matching, ordering=r.ordering,
-                              pointer_compaction=r.compaction, nodes=r.nodes, bytes=r.bytes,
+                              pointer_compaction=r.compaction, leaf_size=r.leaf, nodes=r.nodes, bytes=r.bytes,
                               bits_per_voxel=r.bpv,
                               bytes_over_svdag=ratio(r.bytes, b.bytes) if b else None,
                               nodes_over_svdag=ratio(r.nodes, b.nodes) if b else None)
@@ -444,17 +426,23 @@ class Report:
             onoff = {True: "on", False: "off", None: "-"}
             rows.append([r.scene, res_label(r.res), PAPER_NAME.get(r.structure, r.structure), row["layout"],
                          "on" if row["symmetry"] else "off", r.matching, onoff[r.compaction], r.ordering or "-",
-                         fint(r.nodes), fint(r.bytes), fsig(r.bpv, 3), ffix(row["bytes_over_svdag"], 3),
+                         f"{r.leaf}^3" if r.leaf else "-", fint(r.nodes), fint(r.bytes), fsig(r.bpv, 3), ffix(row["bytes_over_svdag"], 3),
                          ffix(row["nodes_over_svdag"], 3)])
         self.add(md_table(["scene", "res", "structure", "layout", "symmetry", "matching", "pointer compaction",
-                           "ordering", "nodes", "bytes", "bits/voxel", "bytes/SVDAG", "nodes/SVDAG"],
-                          rows, "llllllllrrrrr"), "")
+                           "ordering", "leaves", "nodes", "bytes", "bits/voxel", "bytes/SVDAG", "nodes/SVDAG"],
+                          rows, "lllllllllrrrrr"), "")
+        self.add("Leaves: 2^3 = one 32-bit word per 2^3 grid, 4^3 = 64-bit 4^3 bricks (the paper: SVDAG and "
+                 "USSVDAG 2^3, ESVDAG and SSVDAG 4^3; records without `leaf_size` are 4^3).", "")
         self.summary["ablation"] = out
         self.factors(variants)
 
     def factors(self, variants):
         """One factor at a time, the others at their defaults."""
-        def v(scene, res, s, matching=None, ordering=None, compaction=None):
+        mode = {"leaves": "paper"}
+
+        def v(scene, res, s, matching=None, ordering=None, compaction=None, leaf=None):
+            if leaf is None:
+                leaf = LEAF_PAPER[s] if mode["leaves"] == "paper" else LEAF_ABSENT
             if s in SYMMETRIC:
                 matching = matching or "exact"
             else:
@@ -464,7 +452,7 @@ class Report:
                 compaction = True if compaction is None else compaction
             else:
                 ordering = compaction = None
-            return variants.get((scene, res, s, matching, ordering, compaction))
+            return variants.get((scene, res, s, matching, ordering, compaction, leaf))
 
         specs = [
             ("symmetry, SVDAG layout: USSVDAG / SVDAG bytes", lambda a, b: v(a, b, "ussvdag"), lambda a, b: v(a, b, "svdag"), "bytes"),
@@ -478,6 +466,18 @@ class Report:
              lambda a, b: v(a, b, "ssvdag", matching="paper"), "nodes"),
             ("matching: USSVDAG exact / paper nodes", lambda a, b: v(a, b, "ussvdag"),
              lambda a, b: v(a, b, "ussvdag", matching="paper"), "nodes"),
+            ("matching: SSVDAG exact / symvox nodes", lambda a, b: v(a, b, "ssvdag"),
+             lambda a, b: v(a, b, "ssvdag", matching="symvox"), "nodes"),
+            ("matching: USSVDAG exact / symvox nodes", lambda a, b: v(a, b, "ussvdag"),
+             lambda a, b: v(a, b, "ussvdag", matching="symvox"), "nodes"),
+            ("leaf grouping: SVDAG 4^3 / 2^3 leaves bytes", lambda a, b: v(a, b, "svdag", leaf=4),
+             lambda a, b: v(a, b, "svdag", leaf=2), "bytes"),
+            ("leaf grouping: USSVDAG 4^3 / 2^3 leaves bytes", lambda a, b: v(a, b, "ussvdag", leaf=4),
+             lambda a, b: v(a, b, "ussvdag", leaf=2), "bytes"),
+            ("leaf grouping: ESVDAG 4^3 / 2^3 leaves bytes", lambda a, b: v(a, b, "esvdag", leaf=4),
+             lambda a, b: v(a, b, "esvdag", leaf=2), "bytes"),
+            ("leaf grouping: SSVDAG 4^3 / 2^3 leaves bytes", lambda a, b: v(a, b, "ssvdag", leaf=4),
+             lambda a, b: v(a, b, "ssvdag", leaf=2), "bytes"),
             ("ordering: SSVDAG refs-per-word / refs bytes", lambda a, b: v(a, b, "ssvdag", ordering="refs-per-word"),
              lambda a, b: v(a, b, "ssvdag"), "bytes"),
             ("ordering: ESVDAG refs-per-word / refs bytes", lambda a, b: v(a, b, "esvdag", ordering="refs-per-word"),
@@ -486,13 +486,17 @@ class Report:
         keys = sorted({(k[0], k[1]) for k in variants}, key=lambda k: (k[0], k[1] or 0))
         present = []
         for name, num_f, den_f, field in specs:
-            vals = OrderedDict()
-            for sc, res in keys:
-                a, b = num_f(sc, res), den_f(sc, res)
-                if a is not None and b is not None:
-                    vals[(sc, res)] = ratio(getattr(a, field), getattr(b, field))
-            if vals:
-                present.append((name, vals))
+            # With the paper's leaf sizes; where no pair has them (older records: all 4^3), with 4^3 leaves.
+            for leaves in ("paper", "all4"):
+                mode["leaves"] = leaves
+                vals = OrderedDict()
+                for sc, res in keys:
+                    a, b = num_f(sc, res), den_f(sc, res)
+                    if a is not None and b is not None:
+                        vals[(sc, res)] = ratio(getattr(a, field), getattr(b, field))
+                if vals:
+                    present.append((name + (" [all 4^3 leaves]" if leaves == "all4" else ""), vals))
+                    break
         if not present:
             return
         self.add("One factor at a time (the other options at their defaults; < 1: the factor saves):", "")
@@ -850,21 +854,18 @@ class Report:
 
     def write(self, bench_path, bench_explicit):
         self.header()
-        if not self.runs:
-            self.add("No usable records.", "")
-            self.note_missing("records")
-        else:
-            self.table1()
-            self.table2()
-            self.ablation()
-            self.trace_table()
-            self.accuracy()
-        if not self.runs:
-            self.paper_ratios(set())
-            self.paper_fps()
+        self.table1()
+        self.table2()
+        self.ablation()
+        self.trace_table()
+        self.accuracy()
         self.bench(bench_path, bench_explicit)
+        if self.files:
+            self.add("## Tables as files", "", "CSV and LaTeX (booktabs) beside this file: " +
+                     ", ".join(f"[`{f}`]({f})" for f in self.files) + ".", "")
         self.tail()
         self.summary["plots"] = self.plots
+        self.summary["files"] = self.files
         self.summary["missing"] = self.missing
         self.summary["warnings"] = self.warnings
         for name, text in (("report.md", "\n".join(self.md).rstrip() + "\n"),
@@ -891,8 +892,12 @@ def main(argv):
         print(f"report.py: warning: {msg}", file=sys.stderr)
 
     outdir = a.out or a.dirs[0]
-    os.makedirs(outdir, exist_ok=True)
     runs, stats = load(a.dirs, warn)
+    if not runs:
+        print(f"report.py: error: no usable sweep records in {', '.join(a.dirs)} (read {stats['files']} "
+              f"files of DIR/records/*.json, {stats['skipped']} skipped); nothing to report", file=sys.stderr)
+        return 3
+    os.makedirs(outdir, exist_ok=True)
     paper = Paper(a.paper_tables, warn)
     rep = Report(runs, stats, paper, outdir, a.dirs, warnings)
     bench = None if a.no_bench else (a.bench or DEFAULT_BENCH)

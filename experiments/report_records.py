@@ -21,6 +21,11 @@ DAGS = ["svdag", "esvdag", "ussvdag", "ssvdag"]
 COMPACT = {"esvdag", "ssvdag"}      # frequency-ordered compact layout: ordering, pointer compaction apply
 SYMMETRIC = {"ussvdag", "ssvdag"}   # reflections merged: matching applies
 PAPER_NAME = {"svo": "SVO", "svdag": "SVDAG", "esvdag": "ESVDAG", "ussvdag": "USSVDAG", "ssvdag": "SSVDAG"}
+# Leaf accounting (../shared/paper/NOTES.md): the paper's SVDAG and USSVDAG store 2^3 leaves
+# (one 32-bit word each), its ESVDAG and SSVDAG 64-bit 4^3 leaves. A record without a
+# `leaf_size` was built with 4^3 leaves (all records before the option existed).
+LEAF_PAPER = {"svdag": 2, "ussvdag": 2, "esvdag": 4, "ssvdag": 4}
+LEAF_ABSENT = 4
 PHASES = ["read", "voxelize", "reduce", "encode", "write"]
 MIB = float(1 << 20)
 
@@ -193,6 +198,7 @@ class Run:
         else:
             self.ordering = None
             self.compaction = None
+        self.leaf = self.leaf_size(rec, cfg, st) if self.structure in LEAF_PAPER else None
         b = rec.get("build") if isinstance(rec.get("build"), dict) else {}
         t = b.get("timings_s") if isinstance(b.get("timings_s"), dict) else {}
         self.timings = {k: num(v) for k, v in t.items() if num(v) is not None}
@@ -214,9 +220,25 @@ class Run:
         self.machine = rec.get("machine") if isinstance(rec.get("machine"), dict) else {}
         self.tool = rec.get("tool") if isinstance(rec.get("tool"), dict) else {}
 
-    # How far the options are from the defaults (exact matching, refs ordering, compaction on).
+    def leaf_size(self, rec, cfg, st):
+        """2 or 4: config.leaf_size, else structure.leaf_size (or result.leaf_size), else 4.
+        A per-structure map ({"svdag": 2, ...}) is read at this record's structure."""
+        for holder in (cfg, st, rec.get("result") if isinstance(rec.get("result"), dict) else {}):
+            v = holder.get("leaf_size")
+            if isinstance(v, dict):
+                v = v.get(self.structure)
+            v = num(v)
+            if v in (2.0, 4.0):
+                return int(v)
+        return LEAF_ABSENT
+
+    def paper_leaves(self):
+        return self.leaf is None or self.leaf == LEAF_PAPER[self.structure]
+
+    # How far the options are from the defaults (exact matching, refs ordering, compaction on,
+    # the paper's leaf size).
     def deviation(self):
-        d = 0
+        d = 0 if self.paper_leaves() else 1
         if self.structure in SYMMETRIC and self.matching != "exact":
             d += 1
         if self.structure in COMPACT:
@@ -224,7 +246,7 @@ class Run:
         return d
 
     def options_key(self):
-        return (self.matching, self.ordering, self.compaction)
+        return (self.matching, self.ordering, self.compaction, self.leaf)
 
     def label(self):
         s = self.structure or "?"
@@ -236,6 +258,8 @@ class Run:
                 extra.append(self.ordering)
             if self.compaction is False:
                 extra.append("no compaction")
+        if not self.paper_leaves():
+            extra.append(f"{self.leaf}^3 leaves")
         return s + (f" ({', '.join(extra)})" if extra else "")
 
     def camera(self):
@@ -347,6 +371,7 @@ class Paper:
         self.ok = False
         self.t1, self.t2, self.fps = [], [], []
         self.machine = ""
+        self.headline = {}
         try:
             with open(path) as f:
                 d = json.load(f)
@@ -354,6 +379,7 @@ class Paper:
             self.t2 = d.get("table2_memory", [])
             self.fps = d.get("render_fps", [])
             self.machine = d.get("machine", "")
+            self.headline = d.get("headline") if isinstance(d.get("headline"), dict) else {}
             self.ok = True
         except (OSError, ValueError) as e:
             warn(f"{path}: paper tables unreadable ({e}); no paper figures in the report")

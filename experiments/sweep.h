@@ -29,6 +29,7 @@ struct RunSpec {
   Matching matching = Matching::kIdentity;
   std::optional<Ordering> ordering;  // compact formats
   bool compaction = true;            // compact formats
+  LeafSize leaf = LeafSize::k4;      // DAG formats (resolved: the paper default or an ablation)
   std::optional<TraceSpec> trace;
   bool reference_storage = false;    // also measure OpenVDB / zstd-SVO storage of the voxels
 
@@ -59,5 +60,15 @@ struct SweepSummary {
 };
 
 SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt);
+
+// Shards: a shard takes whole (scene, levels) groups, so no voxelization is repeated across
+// shards and no two shards write one cache folder. Groups are balanced by estimated cost
+// (4^levels x the reductions the group needs: one per matching of its symmetric runs, one
+// for the plain graph), greedy longest-processing-time first: the costliest group goes to
+// the least loaded shard, ties by config order and shard index. The assignment depends on
+// the config only (not on what is already done), so every shard computes the same one.
+double group_cost(const std::vector<RunSpec>& group);
+// Indices into cfg.runs of shard `index` of `count`, in config order.
+std::vector<size_t> shard_runs(const SweepConfig& cfg, int index, int count);
 
 }  // namespace ssv

@@ -27,6 +27,9 @@ nlohmann::json RunSpec::config_json() const {
   } else {
     j["trace"] = nullptr;
   }
+  // Only for 2^3 leaves: runs with 4^3 bricks (what every run was before the option)
+  // keep their ids. The record's structure.leaf_size always says which ran.
+  if (format != Format::kSvo && leaf == LeafSize::k2) j["leaf_size"] = 2;
   return j;
 }
 
@@ -74,8 +77,9 @@ SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origi
   const nlohmann::json axes = j.value("axes", nlohmann::json::object());
   std::vector<Matching> matchings;
   for (const auto& m : list_of<std::string>(axes, "matching", {"exact"}, origin + " axes")) {
-    if (m != "exact" && m != "paper") throw UsageError(origin + ": matching must be exact or paper, got '" + m + "'");
-    matchings.push_back(m == "exact" ? Matching::kExact : Matching::kPaper);
+    const auto p = parse_reflective_matching(m);
+    if (!p) throw UsageError(origin + ": matching must be exact, paper or symvox, got '" + m + "'");
+    matchings.push_back(*p);
   }
   std::vector<Ordering> orderings;
   for (const auto& o : list_of<std::string>(axes, "ordering", {"refs"}, origin + " axes")) {
@@ -84,6 +88,24 @@ SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origi
     orderings.push_back(*p);
   }
   const auto compactions = list_of<bool>(axes, "pointer_compaction", {true}, origin + " axes");
+  // Leaf grouping: "paper" is each format's default (svdag/ussvdag/psvo 2^3, esvdag/ssvdag
+  // 4^3), 2 and 4 force one size on every DAG format; duplicates after resolving collapse.
+  std::vector<std::optional<LeafSize>> leaf_axis;
+  if (axes.contains("leaf_size")) {
+    const auto& v = axes.at("leaf_size");
+    if (!v.is_array() || v.empty()) throw UsageError(origin + ": 'leaf_size' must be a non-empty array");
+    for (const auto& e : v) {
+      const std::string t = e.is_number_integer() ? std::to_string(e.get<int>()) : e.is_string() ? e.get<std::string>() : "";
+      if (t == "paper")
+        leaf_axis.push_back(std::nullopt);
+      else if (const auto l = parse_leaf_size(t))
+        leaf_axis.push_back(*l);
+      else
+        throw UsageError(origin + ": leaf_size must be \"paper\", 2 or 4, got " + e.dump());
+    }
+  } else {
+    leaf_axis.push_back(std::nullopt);
+  }
   const auto symmetry = list_of<bool>(axes, "symmetry", {false, true}, origin + " axes");
   const bool sym_on = std::count(symmetry.begin(), symmetry.end(), true) > 0;
   const bool sym_off = std::count(symmetry.begin(), symmetry.end(), false) > 0;
@@ -109,7 +131,12 @@ SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origi
       }
     trace_max_levels = t.value("max_levels", kMaxLevels);
     trace_all_options = t.value("all_options", false);
-    for (const auto& n : list_of<std::string>(t, "structures", {}, origin + " trace")) trace_formats.push_back(*parse_format(n));
+    for (const auto& n : list_of<std::string>(t, "structures", {}, origin + " trace")) {
+      const auto f = parse_format(n);
+      if (!f) throw UsageError(origin + ": unknown structure '" + n + "' in trace.structures");
+      if (!format_is_traversable(*f)) throw UsageError(origin + ": '" + n + "' in trace.structures is not traversable");
+      trace_formats.push_back(*f);
+    }
   }
   int ref_max_levels = -1;
   if (j.contains("reference_storage") && !j["reference_storage"].is_null())
@@ -126,12 +153,19 @@ SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origi
         else
           os.push_back(std::nullopt);
         const std::vector<bool> cs = format_is_compact(f) ? compactions : std::vector<bool>{true};
+        std::vector<LeafSize> ls;
+        for (const auto& l : leaf_axis) {
+          const LeafSize v = f == Format::kSvo ? LeafSize::k4 : l.value_or(default_leaf_size(f));
+          if (std::find(ls.begin(), ls.end(), v) == ls.end()) ls.push_back(v);
+        }
         const bool traced = !traces.empty() && format_is_traversable(f) && l <= trace_max_levels &&
                             (trace_formats.empty() || std::count(trace_formats.begin(), trace_formats.end(), f));
         for (Matching m : ms)
           for (const auto& o : os)
-            for (bool c : cs) {
+            for (bool c : cs)
+            for (LeafSize leaf : ls) {
               RunSpec r;
+              r.leaf = leaf;
               r.scene = scene;
               r.levels = l;
               r.format = f;
@@ -139,7 +173,10 @@ SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origi
               r.ordering = o;
               r.compaction = c;
               r.reference_storage = f == Format::kSvo && l <= ref_max_levels;
-              const bool default_options = m != Matching::kPaper && (!o || *o == Ordering::kRefs) && c;
+              // Both leaf sizes are traced: what grouping the leaves costs the tracer is
+              // part of that ablation (the paper's section 4.2).
+              const bool default_options =
+                  m != Matching::kPaper && m != Matching::kSymvox && (!o || *o == Ordering::kRefs) && c;
               if (!traced || (!trace_all_options && !default_options)) {
                 cfg.runs.push_back(r);
                 continue;

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <chrono>
 #include <thread>
 #include <cstdio>
@@ -31,13 +32,14 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 
 // Bump when the voxelizer, the reducer or an encoder changes its output: cached
 // structures of another code version are never reused.
-constexpr int kBuildCodeVersion = 1;
+constexpr int kBuildCodeVersion = 2;
 
 // What a cached structure is: the options that change its bytes.
 std::string cache_name(const RunSpec& r) {
   std::string n = format_name(r.format);
   if (format_is_symmetric(r.format)) n += std::string("-") + matching_name(r.matching);
   if (format_is_compact(r.format)) n += std::string("-") + ordering_name(*r.ordering) + (r.compaction ? "-pc" : "-nopc");
+  if (r.format != Format::kSvo) n += "-leaf" + std::to_string(leaf_side(r.leaf));
   return n;
 }
 
@@ -58,6 +60,29 @@ double calibration_seconds() {
   for (uint64_t x : v) h = (h ^ x) * 0x100000001B3ull;
   if (h == 0) throw Error("calibration workload failed");
   return since(t);
+}
+
+// Peak RSS of one (scene, levels) group: Linux resets a process's high-water mark (VmHWM)
+// when 5 is written to /proc/self/clear_refs. Where that fails, the records hold the
+// process's peak so far (getrusage) and say so ("peak_rss_scope": "process").
+bool reset_peak_rss() {
+  std::FILE* f = std::fopen("/proc/self/clear_refs", "w");
+  if (!f) return false;
+  const bool ok = std::fputs("5", f) >= 0;
+  return std::fclose(f) == 0 && ok;
+}
+
+uint64_t group_peak_rss_bytes(bool reset_ok) {
+  if (reset_ok)
+    if (std::FILE* f = std::fopen("/proc/self/status", "r")) {
+      char line[256];
+      unsigned long long kb = 0;
+      bool found = false;
+      while (!found && std::fgets(line, sizeof line, f)) found = std::sscanf(line, "VmHWM: %llu kB", &kb) == 1;
+      std::fclose(f);
+      if (found) return uint64_t(kb) * 1024;
+    }
+  return peak_rss_bytes();
 }
 
 struct Scene {
@@ -119,6 +144,7 @@ std::string describe(const RunSpec& r) {
 void build_group(Scene& sc, const std::string& spec, int levels, const std::vector<RunSpec>& need, const fs::path& dir,
                  const fs::path& data_root, int threads) {
   fs::create_directories(dir);
+  const bool group_rss = reset_peak_rss();
   const fs::path vox_file = dir / "svo.ssv";
   const bool have_vox = fs::exists(vox_file) && fs::exists(dir / "svo.json");
   nlohmann::json base;
@@ -184,7 +210,8 @@ void build_group(Scene& sc, const std::string& spec, int levels, const std::vect
                          {"total", t_read + t_vox + t_reduce + t_enc}}},
           {"voxelization_from_cache", bool(vox)},
           {"verified_lossless", true},
-          {"peak_rss_bytes", peak_rss_bytes()},
+          {"peak_rss_bytes", group_peak_rss_bytes(group_rss)},
+          {"peak_rss_scope", group_rss ? "group" : "process"},
           {"threads", threads},
           {"git_revision", git_revision()}};
       write_file_atomic(dir / (name + ".json"), meta.dump(2));
@@ -199,6 +226,7 @@ void build_group(Scene& sc, const std::string& spec, int levels, const std::vect
       one.formats = {r.format};
       one.encode.ordering = r.ordering.value_or(Ordering::kRefs);
       one.encode.compact_pointers = r.compaction;
+      one.encode.leaf = r.leaf;
       const auto te = Clock::now();
       const auto st = encode_all(result, EncodeInput{grid, result.svo.voxels}, one);
       store(st[0], name, since(te));
@@ -245,15 +273,54 @@ nlohmann::json trace_record(const Structure& s, const RunSpec& r, const std::str
 
 }  // namespace
 
+double group_cost(const std::vector<RunSpec>& group) {
+  if (group.empty()) return 0;
+  std::set<Matching> passes;
+  for (const RunSpec& r : group) passes.insert(format_is_symmetric(r.format) ? r.matching : Matching::kExact);
+  return std::ldexp(double(passes.size()), 2 * group.front().levels);  // passes x 4^levels
+}
+
+std::vector<size_t> shard_runs(const SweepConfig& cfg, int index, int count) {
+  if (count < 1 || index < 0 || index >= count) throw UsageError("--shard i/n needs 0 <= i < n");
+  // (scene, levels) groups in config order.
+  std::vector<std::vector<size_t>> groups;
+  std::map<std::pair<std::string, int>, size_t> slot;
+  for (size_t i = 0; i < cfg.runs.size(); ++i) {
+    const auto k = std::make_pair(cfg.runs[i].scene, cfg.runs[i].levels);
+    auto [it, fresh] = slot.emplace(k, groups.size());
+    if (fresh) groups.emplace_back();
+    groups[it->second].push_back(i);
+  }
+  std::vector<double> cost(groups.size());
+  for (size_t g = 0; g < groups.size(); ++g) {
+    std::vector<RunSpec> runs;
+    for (size_t i : groups[g]) runs.push_back(cfg.runs[i]);
+    cost[g] = group_cost(runs);
+  }
+  std::vector<size_t> by_cost(groups.size());
+  for (size_t g = 0; g < by_cost.size(); ++g) by_cost[g] = g;
+  std::stable_sort(by_cost.begin(), by_cost.end(), [&](size_t a, size_t b) { return cost[a] > cost[b]; });
+  std::vector<double> load(size_t(count), 0.0);
+  std::vector<char> mine(groups.size(), 0);
+  for (size_t g : by_cost) {
+    const size_t s = size_t(std::min_element(load.begin(), load.end()) - load.begin());  // first of the least loaded
+    load[s] += cost[g];
+    mine[g] = s == size_t(index);
+  }
+  std::vector<size_t> out;
+  for (size_t g = 0; g < groups.size(); ++g)
+    if (mine[g]) out.insert(out.end(), groups[g].begin(), groups[g].end());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
   const auto t_start = Clock::now();
-  if (opt.shard_count < 1 || opt.shard_index < 0 || opt.shard_index >= opt.shard_count)
-    throw UsageError("--shard i/n needs 0 <= i < n");
+  const std::vector<size_t> shard = shard_runs(cfg, opt.shard_index, opt.shard_count);
   const int threads = cfg.threads > 0 ? cfg.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   SweepSummary sum;
   std::vector<RunSpec> mine;
-  for (size_t i = 0; i < cfg.runs.size(); ++i)
-    if (int(i % size_t(opt.shard_count)) == opt.shard_index) mine.push_back(cfg.runs[i]);
+  for (size_t i : shard) mine.push_back(cfg.runs[i]);
   sum.runs = mine.size();
   const fs::path records = opt.out / "records";
   std::vector<RunSpec> todo;
@@ -331,7 +398,8 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
                           {"bytes", i.data_bytes},
                           {"mib", i.mib()},
                           {"bits_per_voxel", i.bits_per_voxel()},
-                          {"content_hash", hex64(fnv1a64(s.words().data(), s.words().size() * 4))}};
+                          {"leaf_size", i.format == Format::kSvo ? nlohmann::json() : nlohmann::json(leaf_side(i.leaf))},
+                          {"content_hash", hex64(content_hash(s))}};
       const bool cached = !built.count(n);
       if (cached) ++sum.cache_hits;
       rec["build"] = {{"cached", cached},
@@ -339,6 +407,7 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
                       {"voxelization_from_cache", meta.value("voxelization_from_cache", false)},
                       {"verified_lossless", meta.value("verified_lossless", false)},
                       {"peak_rss_bytes", meta["peak_rss_bytes"]},
+                      {"peak_rss_scope", meta.value("peak_rss_scope", "process")},
                       {"threads", meta["threads"]},
                       {"calibration_s", calibration}};
       rec["trace"] = r.trace ? trace_record(s, r, {}, threads) : nlohmann::json();

@@ -216,14 +216,28 @@ class ReportTest(unittest.TestCase):
 
     def test_table1(self):
         b = core("sibenik_L11_exact.json")
-        row = next(r for r in self.summary["table1"] if r["scene"] == "sibenik" and r["resolution"] == 2048
+        # The paper layout: one row per scene and resolution.
+        t1 = self.summary["table1"]
+        keys = [(r["scene"], r["resolution_voxels"]) for r in t1]
+        self.assertEqual(len(keys), len(set(keys)))
+        self.assertEqual(set(keys), {(r["config"]["scene"].split("/")[0], r["config"]["resolution"])
+                                     for r in self.records})
+        row = next(r for r in t1 if r["scene"] == "sibenik" and r["resolution_voxels"] == 2048)
+        self.assertAlmostEqual(row["voxels_M"], b["voxels"] / 1e6)
+        self.assertAlmostEqual(row["svdag_to_ssvdag_s_exact"], b["timings_s"]["reduce"] + b["timings_s"]["encode"])
+        self.assertTrue(row["reduction_shared_exact"])
+        self.assertAlmostEqual(row["peak_rss_MiB"], max(
+            core(f)["peak_rss_bytes"] for f in ("sibenik_L11_exact.json", "sibenik_L11_paper.json")) / 2**20)
+        self.assertIn("| sibenik | 2K | 21.2 | ", self.md)
+        # The per-build detail beside it.
+        row = next(r for r in self.summary["builds"] if r["scene"] == "sibenik" and r["resolution"] == 2048
                    and "ssvdag" in r["structures"])
         self.assertEqual(row["voxels"], b["voxels"])
         self.assertAlmostEqual(row["timings_s"]["total"], b["timings_s"]["total"])
         self.assertAlmostEqual(row["throughput_voxels_per_s"], b["voxels"] / b["timings_s"]["total"])
         self.assertAlmostEqual(row["voxels_per_calibration"], 0.5 * b["voxels"] / b["timings_s"]["total"])
         # The exact and the paper-matching build of sibenik 2K are two builds (two rows).
-        rows = [r for r in self.summary["table1"] if r["scene"] == "sibenik" and r["resolution"] == 2048]
+        rows = [r for r in self.summary["builds"] if r["scene"] == "sibenik" and r["resolution"] == 2048]
         self.assertEqual(len(rows), 2)
         self.assertIn("| sibenik | 2K | 21.2 | ", self.md)
         self.assertIn("Mvoxels per calibration", self.md)
@@ -234,7 +248,15 @@ class ReportTest(unittest.TestCase):
         self.assertAlmostEqual(q["ssvdag_over_svdag"], b["ssvdag"]["bytes"] / b["svdag"]["bytes"])
         self.assertAlmostEqual(q["ussvdag_over_svdag"], b["ussvdag"]["bytes"] / b["svdag"]["bytes"])
         self.assertIn("| sibenik | 2K | 1.80 | 0.724 | 0.482 | 0.316 | 0.442 |", self.md)
-        self.assertIn("### sibenik", self.md)
+        # Table 2: rows scene x structure; these records have no leaf_size: all 4^3 leaves.
+        t2 = self.summary["table2"]
+        self.assertEqual([t["variant"] for t in t2], ["exact_all4_leaves"])
+        rows = {(r["scene"], r["structure"]): r for r in t2[0]["rows"]}
+        self.assertEqual({k[1] for k in rows if k[0] == "sibenik"}, {"SSVDAG", "USSVDAG", "ESVDAG", "SVDAG", "SVO"})
+        self.assertAlmostEqual(rows[("sibenik", "SSVDAG")]["MiB_2K"], b["ssvdag"]["bytes"] / 2**20)
+        self.assertAlmostEqual(rows[("sibenik", "SVDAG")]["nodes_M_2K"], b["svdag"]["nodes"] / 1e6)
+        self.assertIsNone(rows[("conference", "SVDAG")]["MiB_4K"])
+        self.assertIn("all 4^3 leaves", self.md)
         self.assertIn("OpenVDB file", self.md)
         self.assertIn("SVO + zstd (level 19)", self.md)
         # The paper's 64K ratios as a reference: Powerplant 85.8 / 167.3 and 130.5 / 167.3.
@@ -290,6 +312,252 @@ class ReportTest(unittest.TestCase):
             self.assertIn(f"]({name})", self.md)
 
 
+    def test_table_files(self):
+        import csv
+        for name in ("table1", "table2", "headline"):
+            self.assertIn(f"{name}.csv", self.summary["files"])
+            with open(os.path.join(self.out, f"{name}.csv")) as f:
+                rows = list(csv.DictReader(f))
+            with open(os.path.join(self.out, f"{name}.tex")) as f:
+                tex = f.read()
+            self.assertTrue(rows, name)
+            self.assertEqual({r["git_revision"] for r in rows}, {"ce77273e3066-dirty"})
+            self.assertTrue(all(r["machine"].startswith("vm (AMD EPYC") for r in rows))
+            for cmd in (r"\begin{tabular}", r"\toprule", r"\midrule", r"\bottomrule", r"\caption{",
+                        "revision ce77273e3066-dirty"):
+                self.assertIn(cmd, tex, name)
+            self.assertEqual(tex.count(r"\begin{table*}"), tex.count(r"\end{table*}"))
+            self.assertIn(f"[`{name}.csv`]({name}.csv)", self.md)
+        with open(os.path.join(self.out, "table1.csv")) as f:
+            t1 = list(csv.DictReader(f))
+        self.assertEqual(len(t1), len(self.summary["table1"]))
+        # One number format per column: the same number of decimals in every cell.
+        for col in ("voxels_M", "svdag_to_ssvdag_s_exact", "mesh_to_structures_s", "peak_rss_MiB"):
+            decimals = {len(r[col].split(".")[1]) if "." in r[col] else 0 for r in t1 if r[col]}
+            self.assertEqual(len(decimals), 1, col)
+        with open(os.path.join(self.out, "table2.csv")) as f:
+            t2 = list(csv.DictReader(f))
+        self.assertEqual(len(t2), len(self.summary["table2"][0]["rows"]))
+        sib = next(r for r in t2 if r["scene"] == "sibenik" and r["structure"] == "SSVDAG")
+        self.assertAlmostEqual(float(sib["MiB_2K"]), core("sibenik_L11_exact.json")["structures"]["ssvdag"]["mib"],
+                               places=2)
+
+    def test_shards_merge_to_the_unsharded_report(self):
+        # Records of whole (scene, level) groups split over two shard folders, as `--shard` writes them.
+        with tempfile.TemporaryDirectory() as t:
+            groups = sorted({(r["config"]["scene"], r["config"]["levels"]) for r in self.records})
+            shard = {g: i % 2 for i, g in enumerate(groups)}
+            for i in (0, 1):
+                write_records(os.path.join(t, f"s{i}"), [r for r in self.records
+                                                         if shard[(r["config"]["scene"], r["config"]["levels"])] == i])
+            write_records(os.path.join(t, "all"), self.records)
+            run_report(os.path.join(t, "all"), "--out", os.path.join(t, "one"), "--no-bench")
+            run_report(os.path.join(t, "s0"), os.path.join(t, "s1"), "--out", os.path.join(t, "merged"), "--no-bench")
+            for name in ("table1.csv", "table2.csv", "headline.csv", "table1.tex", "table2.tex"):
+                with open(os.path.join(t, "one", name)) as f, open(os.path.join(t, "merged", name)) as g:
+                    self.assertEqual(f.read(), g.read(), name)
+            with open(os.path.join(t, "one", "summary.json")) as f, open(os.path.join(t, "merged", "summary.json")) as g:
+                a, b = json.load(f), json.load(g)
+            for k in ("table1", "table2", "ratios", "ablation", "paper_cells", "headline"):
+                self.assertEqual(a[k], b[k], k)
+
+
+def paper_json():
+    with open(os.path.join(HERE, "paper_tables.json")) as f:
+        return json.load(f)
+
+
+class CrytekSponzaTest(unittest.TestCase):
+    """Records of the paper's scene in every variant: symvox matching with the paper's leaf sizes,
+    exact with the paper's, exact with all 4^3 leaves; leaf_size in the config, in the structure
+    object, or absent (= 4). Sizes are the paper's cells times a known factor per variant."""
+    VARIANTS = [  # structure, matching, leaf, where leaf_size is recorded, factor on the paper's cell
+        ("svo", "identity", None, None, 1.05),
+        ("svdag", "identity", 2, "config", 1.01),
+        ("svdag", "identity", 4, "structure", 0.68),
+        ("esvdag", "identity", 4, None, 0.99),
+        ("ussvdag", "symvox", 2, "config", 1.0),
+        ("ussvdag", "exact", 2, "config", 0.97),
+        ("ussvdag", "exact", 4, "structure", 0.72),
+        ("ssvdag", "symvox", 4, "config", 1.02),
+        ("ssvdag", "exact", 4, None, 0.95),
+    ]
+
+    @classmethod
+    def setUpClass(cls):
+        cls.paper = paper_json()
+        mem = {(r["structure"].lower(), r["resolution_voxels"]): r for r in cls.paper["table2_memory"]
+               if r["scene"] == "Crytek Sponza"}
+        t1 = {r["resolution_voxels"]: r for r in cls.paper["table1_build"] if r["scene"] == "Crytek Sponza"}
+        machine = {"hostname": "box", "cpu": "Test CPU", "hardware_threads": 8, "memory_bytes": 2**34, "os": "Linux"}
+        recs = []
+        cls.expect = {}
+        for levels in (11, 12):
+            res = 2 ** levels
+            voxels = int(t1[res]["nonempty_voxels_millions"] * 1e6 * 1.02)
+            for i, (s, m, leaf, where, factor) in enumerate(cls.VARIANTS):
+                p = mem[(s, res)]
+                nbytes = int(p["memory_MiB"] * factor * 2**20)
+                config = {"scene": "crytek-sponza/crytek-sponza.obj.gz", "levels": levels, "resolution": res,
+                          "structure": s, "matching": m, "ordering": "refs" if s in ("esvdag", "ssvdag") else None,
+                          "pointer_compaction": True, "trace": None}
+                st = {"nodes": int(p["nodes_millions"] * 1e6 * factor), "bytes": nbytes, "mib": nbytes / 2**20,
+                      "bits_per_voxel": 8 * nbytes / voxels}
+                if where == "config":
+                    config["leaf_size"] = leaf
+                elif where == "structure":
+                    st["leaf_size"] = leaf
+                symvox = m == "symvox"
+                timings = ({"read": 0.0, "voxelize": 0.2 * levels, "reduce": 0.15 * levels, "encode": 0.03 * i}
+                           if symvox else
+                           {"read": 0.5, "voxelize": 0.1 * levels, "reduce": 0.2 * levels, "encode": 0.01 * (i + 1)})
+                timings["total"] = sum(timings.values())
+                recs.append(make_record(config, "paper", tool={"name": "ssvdag", "version": "0.1.0",
+                                                               "git_revision": "abcdef123456"},
+                                        machine=machine, voxels=voxels, structure=st,
+                                        build={"timings_s": timings, "voxelization_from_cache": symvox,
+                                               "peak_rss_bytes": (100 + i) * 2**20 * levels,
+                                               "peak_rss_scope": "group"}))
+                cls.expect[(s, m, leaf, res)] = (nbytes, factor)
+        # A second scene for the averages: 2K only, exact matching, paper leaves.
+        for s, leaf, q in (("svdag", 2, 1.0), ("ussvdag", 2, 0.8), ("ssvdag", 4, 0.5)):
+            recs.append(make_record({"scene": "sibenik/sibenik.obj", "levels": 11, "resolution": 2048, "structure": s,
+                                     "matching": "exact" if s != "svdag" else "identity", "leaf_size": leaf,
+                                     "ordering": "refs" if s == "ssvdag" else None, "pointer_compaction": True,
+                                     "trace": None}, "paper", voxels=10**7,
+                                    structure={"nodes": 10**5, "bytes": int(2**22 * q)},
+                                    tool={"git_revision": "abcdef123456"}, machine=machine))
+        cls.recs = recs
+        cls.tmp = tempfile.TemporaryDirectory()
+        write_records(cls.tmp.name, recs)
+        run_report(cls.tmp.name, "--no-bench")
+        with open(os.path.join(cls.tmp.name, "report.md")) as f:
+            cls.md = f.read()
+        with open(os.path.join(cls.tmp.name, "summary.json")) as f:
+            cls.summary = json.load(f)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_variants_labelled(self):
+        self.assertEqual([t["variant"] for t in self.summary["table2"]],
+                         ["symvox_paper_leaves", "exact_paper_leaves", "exact_all4_leaves"])
+        self.assertIn("paper leaves: SVDAG/USSVDAG 2^3, ESVDAG/SSVDAG 4^3", self.md)
+        self.assertIn("exact matching; all 4^3 leaves", self.md)
+        self.assertIn("symvox matching; paper leaves", self.md)
+
+    def test_table2_cells_per_variant(self):
+        t2 = {t["variant"]: {(r["scene"], r["structure"]): r for r in t["rows"]} for t in self.summary["table2"]}
+        for variant, picks in (("symvox_paper_leaves", {"SVDAG": ("svdag", "identity", 2),
+                                                        "USSVDAG": ("ussvdag", "symvox", 2),
+                                                        "SSVDAG": ("ssvdag", "symvox", 4)}),
+                               ("exact_paper_leaves", {"SVDAG": ("svdag", "identity", 2),
+                                                       "USSVDAG": ("ussvdag", "exact", 2),
+                                                       "SSVDAG": ("ssvdag", "exact", 4)}),
+                               ("exact_all4_leaves", {"SVDAG": ("svdag", "identity", 4),
+                                                      "USSVDAG": ("ussvdag", "exact", 4),
+                                                      "ESVDAG": ("esvdag", "identity", 4),
+                                                      "SVO": ("svo", "identity", None)})):
+            for name, (s, m, leaf) in picks.items():
+                for res in (2048, 4096):
+                    got = t2[variant][("crytek-sponza", name)][f"MiB_{res // 1024}K"]
+                    self.assertAlmostEqual(got, self.expect[(s, m, leaf, res)][0] / 2**20, msg=(variant, name, res))
+
+    def test_paper_cells_beside_ours(self):
+        pc = next(t for t in self.summary["paper_cells"] if "crytek" in t["table"])["rows"]
+        self.assertEqual(len(pc), 3 * 5 * 2)
+        mem = {(r["structure"], r["resolution_voxels"]): r for r in self.paper["table2_memory"]
+               if r["scene"] == "Crytek Sponza"}
+        for variant, s, m, leaf in (("symvox, paper leaves", "ssvdag", "symvox", 4),
+                                    ("exact, paper leaves", "ussvdag", "exact", 2),
+                                    ("exact, all 4^3 leaves", "svdag", "identity", 4)):
+            for res in (2048, 4096):
+                row = next(r for r in pc if r["variant"] == variant and r["structure"] == s.upper()
+                           and r["resolution_voxels"] == res)
+                p = mem[(s.upper(), res)]
+                nbytes, factor = self.expect[(s, m, leaf, res)]
+                self.assertEqual(row["paper_MiB"], p["memory_MiB"])
+                self.assertEqual(row["paper_nodes_M"], p["nodes_millions"])
+                self.assertAlmostEqual(row["MiB_ratio"], nbytes / 2**20 / p["memory_MiB"])
+                self.assertAlmostEqual(row["MiB_ratio"], factor, places=4)
+                self.assertIn(f"| {variant} | {s.upper()} | {res // 1024}K | ", self.md)
+        self.assertIn("### Crytek Sponza: the paper's Table 2 beside ours (`crytek-sponza`)", self.md)
+        self.assertIn("paper_cells_crytek_sponza.tex", self.summary["files"])
+        with open(os.path.join(self.tmp.name, "paper_cells_crytek_sponza.tex")) as f:
+            tex = f.read()
+        self.assertIn(r"\multicolumn{3}{c}{MiB}", tex)
+        self.assertIn("symvox, paper leaves", tex)
+        self.assertIn("Paper resolutions with no record of ours: 8K^3, 16K^3, 32K^3, 64K^3.", self.md)
+
+    def test_table1_beside_the_paper(self):
+        t1 = {(r["scene"], r["resolution_voxels"]): r for r in self.summary["table1"]}
+        self.assertEqual(len(t1), 3)
+        paper = {r["resolution_voxels"]: r for r in self.paper["table1_build"] if r["scene"] == "Crytek Sponza"}
+        by = {(r["config"]["structure"], r["config"]["matching"], r["config"]["levels"]): r for r in self.recs
+              if r["config"]["scene"].startswith("crytek")}
+        for levels in (11, 12):
+            res = 2 ** levels
+            row = t1[("crytek-sponza", res)]
+            for m in ("symvox", "exact"):
+                t = by[("ssvdag", m, levels)]["build"]["timings_s"]
+                self.assertAlmostEqual(row[f"svdag_to_ssvdag_s_{m}"], t["reduce"] + t["encode"])
+                self.assertAlmostEqual(row[f"paper_ratio_{m}"], (t["reduce"] + t["encode"]) /
+                                       paper[res]["svdag_to_ssvdag_seconds"])
+            self.assertEqual(row["paper_s"], paper[res]["svdag_to_ssvdag_seconds"])
+            self.assertAlmostEqual(row["voxels_ratio"], by[("svo", "identity", levels)]["voxels"] / 1e6 /
+                                   paper[res]["nonempty_voxels_millions"])
+            self.assertFalse(row["reduction_shared_symvox"])
+            self.assertTrue(row["reduction_shared_exact"])
+            # mesh -> structures: the pass that read the mesh plus one encode per default structure.
+            mesh = by[("svo", "identity", levels)]["build"]["timings_s"]
+            chosen = [by[k]["build"]["timings_s"]["encode"] for k in
+                      (("svo", "identity", levels), ("svdag", "identity", levels), ("esvdag", "identity", levels),
+                       ("ussvdag", "exact", levels), ("ssvdag", "exact", levels))
+                      if k[:2] != ("svdag", "identity") and k[:2] != ("ussvdag", "exact")]
+            leaf2 = [r["build"]["timings_s"]["encode"] for r in self.recs if r["config"]["levels"] == levels
+                     and r["config"]["scene"].startswith("crytek") and r["config"].get("leaf_size") == 2
+                     and r["config"]["matching"] != "symvox"]
+            self.assertAlmostEqual(row["mesh_to_structures_s"],
+                                   mesh["read"] + mesh["voxelize"] + mesh["reduce"] + sum(chosen) + sum(leaf2))
+            self.assertEqual(row["structures"], 5)
+            self.assertAlmostEqual(row["peak_rss_MiB"], max(r["build"]["peak_rss_bytes"] for r in self.recs
+                                                            if r["config"]["levels"] == levels and "build" in r
+                                                            and r["config"]["scene"].startswith("crytek")) / 2**20)
+        self.assertIn("SVDAG->SSVDAG s (symvox)", self.md)
+        self.assertIn("s ours/paper (symvox)", self.md)
+        self.assertIn("Records: revision abcdef123456; machine box (Test CPU, 8 threads, 16.0 GiB).", self.md)
+        self.assertIn("(the peak of that (scene, level) group's builds)", self.md)
+
+    def test_headline_averages(self):
+        hl = self.summary["headline"]
+        h = self.paper["headline"]
+        ex = [r for r in hl if r["variant"] == "exact, paper leaves"]
+        self.assertEqual([r["resolution"] for r in ex], ["4K", "2K"])  # largest present, largest common
+        e = self.expect
+        cry = {res: (e[("ssvdag", "exact", 4, res)][0] / e[("svdag", "identity", 2, res)][0],
+                     e[("ussvdag", "exact", 2, res)][0] / e[("svdag", "identity", 2, res)][0]) for res in (2048, 4096)}
+        self.assertEqual(ex[0]["scenes"], 1)
+        self.assertAlmostEqual(ex[0]["ssvdag_pct"], 100 * cry[4096][0])
+        self.assertEqual(ex[1]["scenes"], 2)
+        sib = {r["config"]["structure"]: r["structure"]["bytes"] for r in self.recs
+               if r["config"]["scene"].startswith("sibenik")}
+        self.assertAlmostEqual(ex[1]["ssvdag_pct"], 100 * (cry[2048][0] + sib["ssvdag"] / sib["svdag"]) / 2)
+        self.assertAlmostEqual(ex[1]["ussvdag_pct"], 100 * (cry[2048][1] + sib["ussvdag"] / sib["svdag"]) / 2)
+        for r in hl:
+            self.assertAlmostEqual(r["paper_ssvdag_pct"], 100 * h["ssvdag_over_svdag"])
+            self.assertAlmostEqual(r["paper_ussvdag_pct"], 100 * h["ussvdag_over_svdag"])
+        self.assertIn(f"| {100 * h['ssvdag_over_svdag']:.1f} |", self.md)
+
+    def test_leaf_ablation_factor(self):
+        f = {x["factor"]: x["values"] for x in self.summary["ablation_factors"]}
+        v = next(x["ratio"] for x in f["leaf grouping: SVDAG 4^3 / 2^3 leaves bytes"]
+                 if x["scene"] == "crytek-sponza" and x["resolution"] == 2048)
+        e = self.expect
+        self.assertAlmostEqual(v, e[("svdag", "identity", 4, 2048)][0] / e[("svdag", "identity", 2, 2048)][0])
+        self.assertIn("matching: SSVDAG exact / symvox nodes", f)
+
+
 class RobustnessTest(unittest.TestCase):
     def test_minimal_records(self):
         with tempfile.TemporaryDirectory() as t:
@@ -330,19 +598,23 @@ class RobustnessTest(unittest.TestCase):
                 md = f.read()
             with open(os.path.join(t, "summary.json")) as f:
                 summary = json.load(f)
-            self.assertEqual(len(summary["table1"]), 3)
+            self.assertEqual(len(summary["builds"]), 3)
+            self.assertEqual(len(summary["table1"]), 1)
             self.assertIn("voxels from cache", md)
             self.assertIn("| verified lossless | 3 of 3 records say so |", md)
             self.assertIn("| proc:statue | 512 | 1.00 | ssvdag (paper) | no | 0.30 | 0.50 | 0.40 | 0.12 | 1.32 |", md)
 
     def test_no_records(self):
         with tempfile.TemporaryDirectory() as t:
-            p = run_report(os.path.join(t, "nothing"), "--out", t, "--no-bench")
-            self.assertIn("no records/ folder", p.stderr)
-            with open(os.path.join(t, "report.md")) as f:
-                md = f.read()
-            self.assertIn("No usable records.", md)
-            self.assertIn("### Reference: the paper's Table 2 ratios", md)
+            os.makedirs(os.path.join(t, "empty", "records"))
+            write_records(os.path.join(t, "junk"), ["{not json"], ["a.json"])
+            for d in ("nothing", "empty", "junk"):
+                out = os.path.join(t, "out-" + d)
+                p = subprocess.run([sys.executable, REPORT, os.path.join(t, d), "--out", out, "--no-bench"],
+                                   capture_output=True, text=True)
+                self.assertEqual(p.returncode, 3, d)
+                self.assertIn("error: no usable sweep records", p.stderr)
+                self.assertFalse(os.path.exists(os.path.join(out, "report.md")), d)
 
     def test_paper_scene_beside_ours(self):
         with tempfile.TemporaryDirectory() as t:
@@ -359,7 +631,8 @@ class RobustnessTest(unittest.TestCase):
             with open(os.path.join(t, "report.md")) as f:
                 md = f.read()
             self.assertIn("`lucy` = Lucy", md)
-            self.assertIn("| paper Lucy SVDAG | 0.200 | 4.00 |", md)
+            self.assertIn("### Lucy: the paper's Table 2 beside ours (`lucy`)", md)
+            self.assertIn("| exact, all 4^3 leaves | SVDAG | 2K | 0.200 | 0.180 | 0.900 | 4.00 | 3.81 | 0.954 |", md)
             self.assertIn("paper SVDAG->SSVDAG s", md)
 
     def test_paper_tables_up_to_date(self):

@@ -1,3 +1,4 @@
+cmake_minimum_required(VERSION 3.25)
 # Writes the git revision into a generated source at every build; configure_file leaves
 # the file untouched when the revision has not changed, so nothing rebuilds needlessly.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${SRC}

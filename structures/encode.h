@@ -15,10 +15,12 @@ struct EncodeInput {
 };
 
 Structure encode_svo(const SvoStream& svo, const SvoCounts& counts, const EncodeInput& in);
-Structure encode_svdag(const PlainDag& dag, const EncodeInput& in);
+// The SVDAG-layout formats read only opt.leaf (ordering and pointer compaction are
+// options of the compact layout).
+Structure encode_svdag(const PlainDag& dag, const EncodeInput& in, const EncodeOptions& opt = {});
 // The trace baseline: `tree` must be the unmerged tree (Reducer::Result::tree).
-Structure encode_pointer_svo(const PlainDag& tree, const EncodeInput& in);
-Structure encode_ussvdag(const SymDag& dag, const EncodeInput& in);
+Structure encode_pointer_svo(const PlainDag& tree, const EncodeInput& in, const EncodeOptions& opt = {});
+Structure encode_ussvdag(const SymDag& dag, const EncodeInput& in, const EncodeOptions& opt = {});
 Structure encode_esvdag(const PlainDag& dag, const EncodeInput& in, const EncodeOptions& opt);
 Structure encode_ssvdag(const SymDag& dag, const EncodeInput& in, const EncodeOptions& opt);
 

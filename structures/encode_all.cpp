@@ -24,11 +24,11 @@ std::vector<Structure> encode_all(const Reducer::Result& r, const EncodeInput& i
   for (Format f : req.formats) {
     switch (f) {
       case Format::kSvo: out.push_back(encode_svo(*r.svo_stream, r.svo, in)); break;
-      case Format::kSvdag: out.push_back(encode_svdag(*r.plain, in)); break;
-      case Format::kUssvdag: out.push_back(encode_ussvdag(*r.sym, in)); break;
+      case Format::kSvdag: out.push_back(encode_svdag(*r.plain, in, req.encode)); break;
+      case Format::kUssvdag: out.push_back(encode_ussvdag(*r.sym, in, req.encode)); break;
       case Format::kEsvdag: out.push_back(encode_esvdag(*r.plain, in, req.encode)); break;
       case Format::kSsvdag: out.push_back(encode_ssvdag(*r.sym, in, req.encode)); break;
-      case Format::kPointerSvo: out.push_back(encode_pointer_svo(*r.tree, in)); break;
+      case Format::kPointerSvo: out.push_back(encode_pointer_svo(*r.tree, in, req.encode)); break;
     }
   }
   return out;

@@ -24,6 +24,16 @@ std::optional<Format> parse_format(const std::string& name) {
 bool format_is_symmetric(Format f) { return f == Format::kUssvdag || f == Format::kSsvdag; }
 bool format_is_compact(Format f) { return f == Format::kEsvdag || f == Format::kSsvdag; }
 
+LeafSize default_leaf_size(Format f) {
+  return f == Format::kSvdag || f == Format::kUssvdag || f == Format::kPointerSvo ? LeafSize::k2 : LeafSize::k4;
+}
+
+std::optional<LeafSize> parse_leaf_size(const std::string& name) {
+  if (name == "2") return LeafSize::k2;
+  if (name == "4") return LeafSize::k4;
+  return std::nullopt;
+}
+
 const char* ordering_name(Ordering o) { return o == Ordering::kRefs ? "refs" : "refs-per-word"; }
 
 std::optional<Ordering> parse_ordering(const std::string& name) {

@@ -8,6 +8,7 @@
 #include "common/atomic_file.h"
 #include "common/errors.h"
 #include "structures/decode.h"
+#include "structures/svo/svo_stream.h"
 
 namespace ssv {
 namespace {
@@ -64,25 +65,44 @@ void write_structure(const std::filesystem::path& path, const Structure& s) {
   put<uint32_t>(head, uint32_t(i.format));
   put<uint32_t>(head, uint32_t(i.levels));
   const uint32_t flags = uint32_t(i.matching) | (i.ordering == Ordering::kRefsPerWord ? 4u : 0u) |
-                         (i.compact_pointers ? 8u : 0u);
+                         (i.compact_pointers ? 8u : 0u) |
+                         (i.format != Format::kSvo && i.leaf == LeafSize::k2 ? 16u : 0u);
   put<uint32_t>(head, flags);
   for (double d : i.grid.origin) put<double>(head, d);
   put<double>(head, i.grid.size);
   put<uint64_t>(head, i.voxels);
   put<uint64_t>(head, i.data_bytes);
-  put<uint64_t>(head, s.words().size());
+  put<uint64_t>(head, s.buffer_words());
   for (uint64_t c : i.nodes_per_level) put<uint64_t>(head, c);
-  const std::span<const char> body(reinterpret_cast<const char*>(s.words().data()), s.words().size() * 4);
-  const uint64_t sum = fnv1a64(body.data(), body.size(), fnv1a64(head.data(), head.size()));
-  std::string tail;
-  put<uint64_t>(tail, sum);
-  write_file_atomic(path, {std::span<const char>(head), body, std::span<const char>(tail)});
+  // The body streams through (a streamed SVO is never in memory), checksummed on the way.
+  write_file_atomic_streamed(path, [&](const ChunkWriter& write) {
+    uint64_t sum = fnv1a64(head.data(), head.size());
+    write(head);
+    s.read_buffer([&](std::span<const char> b) {
+      sum = fnv1a64(b.data(), b.size(), sum);
+      write(b);
+    });
+    std::string tail;
+    put<uint64_t>(tail, sum);
+    write(tail);
+  });
 }
 
-Structure load_structure(const std::filesystem::path& path) {
-  const std::string bytes = read_file(path);
+uint64_t content_hash(const Structure& s) {
+  uint64_t h = fnv1a64(nullptr, 0);
+  s.read_buffer([&](std::span<const char> b) { h = fnv1a64(b.data(), b.size(), h); });
+  return h;
+}
+
+Structure load_structure(const std::filesystem::path& path, const LoadOptions& opt) {
+  // The header alone first: the body is then read straight into the words, or, for a
+  // large SVO, streamed and never read whole.
+  const auto file = FileHandle::open_read(path);
+  const uint64_t size = file->size();
+  std::string bytes(size_t(std::min<uint64_t>(size, kFixedHeader + 8ull * kMaxLevels)), '\0');
+  file->read_at(0, bytes.data(), bytes.size());
   Reader r(bytes, path);
-  if (bytes.size() < kFixedHeader + 8) r.fail("too short to be a structure file (" + std::to_string(bytes.size()) + " bytes)");
+  if (size < kFixedHeader + 8) r.fail("too short to be a structure file (" + std::to_string(size) + " bytes)");
   if (std::memcmp(bytes.data(), kMagic, 8) != 0) r.fail("not a structure file (bad magic)");
   r.get<uint64_t>();
   const uint32_t version = r.get<uint32_t>();
@@ -98,10 +118,13 @@ Structure load_structure(const std::filesystem::path& path) {
   info.levels = int(levels);
   info.grid.levels = int(levels);
   const uint32_t flags = r.get<uint32_t>();
-  if ((flags & 3u) > 2u || (flags >> 4)) r.fail("bad flags");
+  // Bits 0-1 take every value: 3 is symvox matching.
+  if (flags >> 5) r.fail("bad flags");
   info.matching = Matching(flags & 3u);
   info.ordering = flags & 4u ? Ordering::kRefsPerWord : Ordering::kRefs;
   info.compact_pointers = flags & 8u;
+  info.leaf = flags & 16u ? LeafSize::k2 : LeafSize::k4;
+  if (info.format == Format::kSvo && info.leaf == LeafSize::k2) r.fail("leaf size flag on an svo file");
   if (format_is_symmetric(info.format) == (info.matching == Matching::kIdentity)) r.fail("matching does not fit the format");
   for (double& d : info.grid.origin) d = r.get<double>();
   info.grid.size = r.get<double>();
@@ -112,14 +135,16 @@ Structure load_structure(const std::filesystem::path& path) {
   info.data_bytes = r.get<uint64_t>();
   const uint64_t words = r.get<uint64_t>();
   const uint64_t expect = kFixedHeader + 8ull * levels + 8;
-  if (words > (bytes.size() - std::min<uint64_t>(bytes.size(), expect)) / 4 || expect + 4 * words != bytes.size())
-    r.fail("size " + std::to_string(bytes.size()) + " bytes does not match its header (truncated or padded)");
+  if (words > (size - std::min<uint64_t>(size, expect)) / 4 || expect + 4 * words != size)
+    r.fail("size " + std::to_string(size) + " bytes does not match its header (truncated or padded)");
   for (uint32_t l = 0; l < levels; ++l) info.nodes_per_level.push_back(r.get<uint64_t>());
-  uint64_t stored;
-  std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
-  if (fnv1a64(bytes.data(), bytes.size() - 8) != stored) r.fail("checksum mismatch (corrupt file)");
+  if (info.format == Format::kSvo && size > opt.stream_svo_above)
+    return load_streamed_svo(path, std::move(info), r.pos(), words);
   std::vector<uint32_t> buf(words);
-  std::memcpy(buf.data(), bytes.data() + r.pos(), words * 4);
+  file->read_at(r.pos(), buf.data(), words * 4);
+  uint64_t stored;
+  file->read_at(size - 8, &stored, 8);
+  if (fnv1a64(buf.data(), words * 4, fnv1a64(bytes.data(), r.pos())) != stored) r.fail("checksum mismatch (corrupt file)");
   Structure s = StructureFactory::make(std::move(info), std::move(buf));
   try {
     validate_structure(s);

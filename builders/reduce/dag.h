@@ -15,7 +15,9 @@
 // given the wrong kind of graph is a compile error.
 #include <bit>
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <string_view>
 #include <vector>
 
 namespace ssv {
@@ -24,8 +26,11 @@ enum class Matching : uint8_t {
   kIdentity,  // SVDAG: identical subtrees only
   kExact,     // reflections, child tags reduced modulo each subtree's full stabiliser
   kPaper,     // reflections, stabilisers limited to the paper's three single-axis bits
+  kSymvox,    // the authors' builder (SymVox v0.1): see docs/symvox-matching.md
 };
 const char* matching_name(Matching m);
+// "exact", "paper" or "symvox" (the user-selectable reflective matchings).
+std::optional<Matching> parse_reflective_matching(std::string_view name);
 
 struct ChildRef {
   uint32_t id = 0;

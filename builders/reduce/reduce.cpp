@@ -15,8 +15,15 @@ const char* matching_name(Matching m) {
     case Matching::kIdentity: return "identity";
     case Matching::kExact: return "exact";
     case Matching::kPaper: return "paper";
+    case Matching::kSymvox: return "symvox";
   }
   return "?";
+}
+
+std::optional<Matching> parse_reflective_matching(std::string_view name) {
+  for (Matching m : {Matching::kExact, Matching::kPaper, Matching::kSymvox})
+    if (name == matching_name(m)) return m;
+  return std::nullopt;
 }
 
 uint64_t SvoCounts::total() const {
@@ -74,17 +81,8 @@ class NodeTable {
   // The id of the record key[0..n) in `level`, appending it when new.
   uint32_t intern(DagLevel& level, const uint32_t* key, size_t n, uint8_t stab, bool store_stab) {
     const uint32_t h = uint32_t(hash_words(key, n) >> 32);
-    const size_t mask = slots_.size() - 1;
-    size_t i = h & mask;
-    for (;; i = (i + 1) & mask) {
-      const uint64_t e = slots_[i];
-      if (e == 0) break;
-      if (uint32_t(e >> 32) != h) continue;
-      const uint32_t id = uint32_t(e) - 1;
-      const uint32_t* rec = level.words.data() + level.first[id];
-      // Records of one level with equal headers have equal lengths.
-      if (rec[0] == key[0] && std::memcmp(rec, key, n * sizeof(uint32_t)) == 0) return id;
-    }
+    size_t i;
+    if (const int64_t id = probe(level, key, n, h, &i); id >= 0) return uint32_t(id);
     if (level.first.size() >= 0xFFFFFFFEu || level.words.size() + n > 0xFFFFFFFFu)
       throw LimitError("a DAG level exceeds 2^32 nodes or words");
     const uint32_t id = uint32_t(level.first.size());
@@ -96,7 +94,30 @@ class NodeTable {
     return id;
   }
 
+  // The id of the record key[0..n) in `level`, or -1 when it is not there.
+  int64_t find(const DagLevel& level, const uint32_t* key, size_t n) const {
+    size_t i;
+    return probe(level, key, n, uint32_t(hash_words(key, n) >> 32), &i);
+  }
+
  private:
+  // Full record comparison behind the 32 hash bits: a hash collision never merges.
+  int64_t probe(const DagLevel& level, const uint32_t* key, size_t n, uint32_t h, size_t* slot) const {
+    const size_t mask = slots_.size() - 1;
+    size_t i = h & mask;
+    for (;; i = (i + 1) & mask) {
+      const uint64_t e = slots_[i];
+      if (e == 0) break;
+      if (uint32_t(e >> 32) != h) continue;
+      const uint32_t id = uint32_t(e) - 1;
+      const uint32_t* rec = level.words.data() + level.first[id];
+      // Records of one level with equal headers have equal lengths.
+      if (rec[0] == key[0] && std::memcmp(rec, key, n * sizeof(uint32_t)) == 0) return id;
+    }
+    *slot = i;
+    return -1;
+  }
+
   void grow() {
     std::vector<uint64_t> old(slots_.size() * 2, 0);
     old.swap(slots_);
@@ -192,6 +213,11 @@ class Reducer::Builder {
       : L_(levels), matching_(m), merge_(merge), lv_(size_t(levels)), tables_(size_t(levels)),
                                      open_(size_t(std::max(levels - 2, 0))), open_count_(open_.size(), 0) {
     leaf_id_.fill(-1);
+    if (Sym && m == Matching::kSymvox) {
+      seen_.resize(size_t(levels));
+      seen_tables_.resize(size_t(levels));
+      seen_result_.resize(size_t(levels));
+    }
   }
 
   void consume(std::span<const Brick> bricks) {
@@ -243,6 +269,15 @@ class Reducer::Builder {
       cache_.insert(slot, bits, n.id);
       return n;
     } else {
+      if (matching_ == Matching::kSymvox) {
+        // SymVox matches each distinct subtree once, so a brick's result is a function
+        // of its raw bits: the cache is that memo.
+        const size_t slot = cache_.find(bits, &found);
+        if (found) return {uint32_t(cache_.value(slot)), uint8_t(cache_.value(slot) >> 32)};
+        const ChildRef n = brick_generic(bits);
+        cache_.insert(slot, bits, uint64_t(n.id) | uint64_t(n.tag) << 32);
+        return n;
+      }
       // Paper matching is not a geometric equivalence, so only exact matching may key
       // bricks by their canonical reflection.
       if (matching_ != Matching::kExact) return brick_generic(bits);
@@ -261,6 +296,7 @@ class Reducer::Builder {
   }
 
   ChildRef leaf(uint8_t mask) {
+    if (Sym && matching_ == Matching::kSymvox) return leaf_symvox(mask);
     uint8_t key = mask, tag = 0, stab = 1;
     if constexpr (Sym) {
       const auto& e = sym::kLeafTable.v[mask];
@@ -290,6 +326,7 @@ class Reducer::Builder {
       if (!merge_) return {append(lv_[size_t(l)], key.data(), n), 0};
       return {tables_[size_t(l)].intern(lv_[size_t(l)], key.data(), n, 1, false), 0};
     } else {
+      if (matching_ == Matching::kSymvox) return finalize_symvox(l, mask, kids);
       const DagLevel& below = lv_[size_t(l + 1)];
       std::array<uint8_t, 8> stab{};
       for (unsigned s = 0; s < 8; ++s)
@@ -335,6 +372,88 @@ class Reducer::Builder {
     }
   }
 
+  // SymVox (docs/symvox-matching.md). A leaf is stored as the first grid of its orbit
+  // to arrive, not as a canonical form; its pointer's tag is the first transform, in
+  // SymVox's test order, that maps the grid onto that representative. The orbit's
+  // representative never changes, so no memo is needed here.
+  ChildRef leaf_symvox(uint8_t mask) {
+    for (unsigned t : sym::kSymvoxOrder)
+      if (const int32_t id = leaf_id_[sym::reflect8(mask, t)]; id >= 0) return {uint32_t(id), uint8_t(t)};
+    DagLevel& l = lv_[size_t(L_ - 1)];
+    const uint32_t id = uint32_t(l.size());
+    l.first.push_back(uint32_t(l.words.size()));
+    l.words.push_back(mask);
+    // Leaves have no child tags, so SymVox's single-axis test is exact for them.
+    l.stabilizer.push_back(sym::axis_generated(sym::kLeafTable.v[mask].stabilizer));
+    leaf_id_[mask] = int32_t(id);
+    return {id, 0};
+  }
+
+  // An inner node under SymVox's rules. Its record is kept as it arrives (child tags as
+  // the level below chose them), its invariance is a single-axis mirror that maps the
+  // record onto itself bit for bit, and a mirrored candidate clears a tag bit only
+  // where the child is flagged invariant in that axis; the representatives are never
+  // normalised. The result depends on which nodes were seen before, so each distinct
+  // subtree is matched once and remembered, as SymVox processes each SVDAG node once.
+  ChildRef finalize_symvox(int l, uint8_t mask, const std::array<ChildRef, 8>& kids) {
+    std::array<uint32_t, 9> raw{};
+    raw[0] = mask;
+    size_t n = 1;
+    for (unsigned s = 0; s < 8; ++s)
+      if (mask >> s & 1u) {
+        raw[0] |= uint32_t(kids[s].tag) << (8 + 3 * s);
+        raw[n++] = kids[s].id;
+      }
+    // Bricks are memoised by their bits in the brick cache.
+    const bool memo = l != L_ - 2;
+    uint32_t seen_id = 0;
+    if (memo) {
+      const size_t before = seen_[size_t(l)].size();
+      seen_id = seen_tables_[size_t(l)].intern(seen_[size_t(l)], raw.data(), n, 1, false);
+      if (seen_id < before) return seen_result_[size_t(l)][seen_id];
+    }
+    const ChildRef r = match_symvox(l, mask, kids, raw, n);
+    if (memo) seen_result_[size_t(l)].push_back(r);
+    return r;
+  }
+
+  ChildRef match_symvox(int l, uint8_t mask, const std::array<ChildRef, 8>& kids, const std::array<uint32_t, 9>& raw,
+                        size_t n) {
+    DagLevel& cur = lv_[size_t(l)];
+    NodeTable& table = tables_[size_t(l)];
+    if (const int64_t id = table.find(cur, raw.data(), n); id >= 0) return {uint32_t(id), 0};
+    const DagLevel& below = lv_[size_t(l + 1)];
+    std::array<uint8_t, 8> flags{};  // per slot: the axes its child is flagged invariant in
+    for (unsigned s = 0; s < 8; ++s)
+      if (mask >> s & 1u) flags[s] = sym::axis_bits(below.stabilizer[kids[s].id]);
+    std::array<uint32_t, 9> cand{};
+    for (unsigned t : sym::kSymvoxOrder) {
+      if (t == 0) continue;
+      const uint8_t m = sym::reflect8(mask, t);
+      cand[0] = m;
+      size_t k = 1;
+      for (unsigned j = 0; j < 8; ++j) {
+        if (!(m >> j & 1u)) continue;
+        const ChildRef& c = kids[j ^ t];
+        const unsigned tag = (c.tag ^ t) & ~(t & flags[j ^ t]);
+        cand[0] |= tag << (8 + 3 * j);
+        cand[k++] = c.id;
+      }
+      if (const int64_t id = table.find(cur, cand.data(), n); id >= 0) return {uint32_t(id), uint8_t(t)};
+    }
+    // A new representative. Its invariance bits compare the record with its own
+    // single-axis mirror with every child tag flipped, without clearing any bit.
+    unsigned inv = 0;
+    for (unsigned a : {1u, 2u, 4u}) {
+      if (sym::reflect8(mask, a) != mask) continue;
+      bool same = true;
+      for (unsigned s = 0; s < 8 && same; ++s)
+        if (mask >> s & 1u) same = kids[s ^ a].id == kids[s].id && (kids[s ^ a].tag ^ a) == kids[s].tag;
+      if (same) inv |= a;
+    }
+    return {table.intern(cur, raw.data(), n, sym::axes_subgroup(inv), true), 0};
+  }
+
   static uint32_t append(DagLevel& level, const uint32_t* key, size_t n) {
     if (level.first.size() >= 0xFFFFFFFEu || level.words.size() + n > 0xFFFFFFFFu)
       throw LimitError("a tree level exceeds 2^32 nodes or words");
@@ -375,14 +494,17 @@ class Reducer::Builder {
   std::vector<uint32_t> open_count_;
   std::array<int32_t, 256> leaf_id_{};
   BrickCache cache_;
+  // SymVox matching only: per level, every distinct record seen and its match.
+  std::vector<DagLevel> seen_;
+  std::vector<NodeTable> seen_tables_;
+  std::vector<std::vector<ChildRef>> seen_result_;
   ChildRef root_;
 };
 
 class Reducer::SvoCounter {
  public:
-  SvoCounter(int levels, bool keep_bytes)
-      : L_(levels), keep_(keep_bytes), counts_(size_t(levels), 0), bytes_(keep_bytes ? size_t(levels) : 0),
-        mask_(size_t(levels), 0) {}
+  SvoCounter(int levels, bool keep_bytes, const SpillOptions& spill)
+      : L_(levels), keep_(keep_bytes), counts_(size_t(levels), 0), bytes_(levels, spill), mask_(size_t(levels), 0) {}
 
   void consume(std::span<const Brick> bricks) {
     for (const Brick& b : bricks) {
@@ -393,10 +515,10 @@ class Reducer::SvoCounter {
         if (!byte) continue;
         bmask |= uint8_t(1u << s);
         ++counts_[size_t(L_ - 1)];
-        if (keep_) bytes_[size_t(L_ - 1)].push_back(byte);
+        if (keep_) bytes_.push(L_ - 1, byte);
       }
       ++counts_[size_t(L_ - 2)];
-      if (keep_) bytes_[size_t(L_ - 2)].push_back(bmask);
+      if (keep_) bytes_.push(L_ - 2, bmask);
       // Only the levels whose prefix changed since the previous brick open a node.
       const uint64_t changed = started_ ? b.code ^ prev_code_ : ~uint64_t(0);
       for (int l = L_ - 3; l >= 0; --l) {
@@ -407,7 +529,7 @@ class Reducer::SvoCounter {
           // Same prefix here means the same prefix at every level above as well.
           break;
         }
-        if (started_ && keep_) bytes_[size_t(l)].push_back(mask_[size_t(l)]);
+        if (started_ && keep_) bytes_.push(l, mask_[size_t(l)]);
         mask_[size_t(l)] = uint8_t(1u << slot);
         ++counts_[size_t(l)];
       }
@@ -418,7 +540,7 @@ class Reducer::SvoCounter {
 
   void finish() {
     if (started_ && keep_)
-      for (int l = L_ - 3; l >= 0; --l) bytes_[size_t(l)].push_back(mask_[size_t(l)]);
+      for (int l = L_ - 3; l >= 0; --l) bytes_.push(l, mask_[size_t(l)]);
   }
 
   int L_;
@@ -427,18 +549,18 @@ class Reducer::SvoCounter {
   uint64_t prev_code_ = 0;
   uint64_t voxels_ = 0;
   std::vector<uint64_t> counts_;
-  std::vector<std::vector<uint8_t>> bytes_;
+  LevelSpill bytes_;
   std::vector<uint8_t> mask_;
 };
 
 Reducer::Reducer(const ReduceOptions& opt) : opt_(opt) {
   if (opt.levels < kMinLevels || opt.levels > kMaxLevels) throw UsageError("reducer: levels out of range");
   if (opt.sym_matching == Matching::kIdentity && opt.symmetric)
-    throw UsageError("reducer: symmetric graph needs exact or paper matching");
+    throw UsageError("reducer: symmetric graph needs exact, paper or symvox matching");
   if (opt.plain) plain_ = std::make_unique<Builder<false>>(opt.levels, Matching::kIdentity);
   if (opt.symmetric) sym_ = std::make_unique<Builder<true>>(opt.levels, opt.sym_matching);
   if (opt.tree) tree_ = std::make_unique<Builder<false>>(opt.levels, Matching::kIdentity, false);
-  svo_ = std::make_unique<SvoCounter>(opt.levels, opt.svo_stream);
+  svo_ = std::make_unique<SvoCounter>(opt.levels, opt.svo_stream, opt.svo_spill);
 }
 
 Reducer::~Reducer() = default;
@@ -476,7 +598,7 @@ Reducer::Result Reducer::finish() {
   r.svo.voxels = svo_->voxels_;
   if (opt_.svo_stream) {
     SvoStream s;
-    s.levels_ = std::move(svo_->bytes_);
+    s.levels_ = std::make_shared<const ByteLevels>(std::move(svo_->bytes_).finish());
     r.svo_stream = std::move(s);
   }
   if (plain_) r.plain = take(*plain_, Matching::kIdentity);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "builders/reduce/dag.h"
+#include "common/byte_levels.h"
 #include "common/grid.h"
 
 namespace ssv {
@@ -24,14 +25,18 @@ struct SvoCounts {
 };
 
 // The pointerless SVO (Schnabel & Klein): per level, one child-mask byte per node in
-// breadth-first order, which for an octree is Morton order within each level.
+// breadth-first order, which for an octree is Morton order within each level. Past
+// ReduceOptions::svo_spill.resident_bytes the levels live in temporary files (gone with
+// the last copy of the stream), so they are never all in memory at large resolutions.
+// Copies share the bytes.
 class SvoStream {
  public:
-  const std::vector<std::vector<uint8_t>>& levels() const { return levels_; }
+  const ByteLevels& levels() const { return *levels_; }
+  const std::shared_ptr<const ByteLevels>& shared() const { return levels_; }
 
  private:
   SvoStream() = default;
-  std::vector<std::vector<uint8_t>> levels_;
+  std::shared_ptr<const ByteLevels> levels_;
   friend class Reducer;
 };
 
@@ -41,6 +46,7 @@ struct ReduceOptions {
   bool symmetric = true;                  // build the SymDag
   Matching sym_matching = Matching::kExact;
   bool svo_stream = false;                // keep the pointerless SVO bytes
+  SpillOptions svo_spill;                 // where and when those bytes leave memory
   bool tree = false;                      // also keep the unmerged tree (pointer-SVO baseline)
 };
 

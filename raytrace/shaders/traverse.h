@@ -104,6 +104,11 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
   float t = 0.0;
   int axis = entry;
   uint bound = 64u + 4u * (levels + 1u) * 3u * uint(n);
+  /* The last brick read: a ray takes several steps inside one brick, and a format may
+     assemble a brick from several words (2^3 leaves), so it is fetched once per node. */
+  uint leaf_node = 0xFFFFFFFFu;
+  uint leaf_lo = 0u;
+  uint leaf_hi = 0u;
   while (true) {
     h.iterations += 1u;
     if (h.iterations > bound) {
@@ -124,9 +129,12 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
     int size = 0;
     while (size == 0) {
       if (depth == leaf) {
-        uint lo;
-        uint hi;
-        FMT_LEAF(buf, node[depth], lo, hi);
+        if (node[depth] != leaf_node) {
+          FMT_LEAF(buf, node[depth], leaf_lo, leaf_hi);
+          leaf_node = node[depth];
+        }
+        uint lo = leaf_lo;
+        uint hi = leaf_hi;
         uint st = state[depth];
         uint v = uint(cell[0] & 1) | (uint(cell[1] & 1) << 1u) | (uint(cell[2] & 1) << 2u) |
                  (uint((cell[0] >> 1) & 1) << 3u) | (uint((cell[1] >> 1) & 1) << 4u) | (uint((cell[2] >> 1) & 1) << 5u);

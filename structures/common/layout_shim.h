@@ -51,4 +51,13 @@ SSV_FUNC ssv_uint ssv_brick_voxel(ssv_uint lo, ssv_uint hi, ssv_uint v, ssv_uint
   return ((s < 32u ? lo : hi) >> (s & 31u)) & 1u;
 }
 
+/* A 2^3 grid (bit i = voxel i, i = x | y << 1 | z << 2) mirrored by reflection t: bit i
+   moves to bit i ^ t, done as one swap of bit groups per mirrored axis. */
+SSV_FUNC ssv_uint ssv_reflect8(ssv_uint g, ssv_uint t) {
+  if ((t & 1u) != 0u) g = ((g & 0x55u) << 1u) | ((g >> 1u) & 0x55u);
+  if ((t & 2u) != 0u) g = ((g & 0x33u) << 2u) | ((g >> 2u) & 0x33u);
+  if ((t & 4u) != 0u) g = ((g & 0x0Fu) << 4u) | ((g >> 4u) & 0x0Fu);
+  return g;
+}
+
 #endif

@@ -35,8 +35,11 @@ Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const En
   const bool tags = format == Format::kSsvdag;
   const char* fname = format_name(format);
   const int L = dag.levels();
-  const int leaf = L - 2;
-  const int n = L - 1;  // stored levels 0 .. L-2
+  const bool leaf2 = opt.leaf_for(format) == LeafSize::k2;
+  // Stored levels 0 .. leaf: the 4^3 bricks at L-2, or the 2^3 grids at L-1.
+  const int leaf = leaf2 ? L - 1 : L - 2;
+  const int n = leaf + 1;
+  const uint64_t leaf_halves = leaf2 ? 1 : 4;
   // offset[l][id]: position of node id in level l, in level-words.
   std::vector<std::vector<uint64_t>> offset(static_cast<size_t>(n));
   std::vector<std::vector<uint32_t>> order(static_cast<size_t>(n));
@@ -72,20 +75,20 @@ Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const En
     if (level_words[size_t(l)] > SSVDAG_LONG_OFFSET_LIMIT)
       throw LimitError(std::string(fname) + ": level " + std::to_string(l) + " has " +
                        std::to_string(level_words[size_t(l)]) + " level-words, over the 2^30 pointer range");
-  // Half-word starts of each level; the leaf level on an 8-byte boundary.
+  // Half-word starts of each level; a 4^3 leaf level on an 8-byte boundary.
   std::vector<uint64_t> start(static_cast<size_t>(n));
   uint64_t h = 2 * (2 + uint64_t(n));
   for (int l = 0; l < n; ++l) {
-    if (l == leaf) h = (h + 3) & ~uint64_t(3);
+    if (l == leaf && !leaf2) h = (h + 3) & ~uint64_t(3);
     start[size_t(l)] = h;
-    h += level_words[size_t(l)] * (l == leaf ? 4 : 1);
+    h += level_words[size_t(l)] * (l == leaf ? leaf_halves : 1);
   }
   if (h > 0xFFFFFFFFull)
     throw LimitError(std::string(fname) + ": " + std::to_string(h) + " half-words exceed the 32-bit index range");
   std::vector<uint32_t> words((h + 1) / 2, 0);
   auto put16 = [&](uint64_t i, uint32_t v) { words[i >> 1] |= (v & 0xFFFFu) << ((i & 1) * 16); };
   words[0] = uint32_t(n);
-  words[1] = tags ? dag.root().tag : 0u;
+  words[1] = ssvdag_pack_flags(tags ? dag.root().tag : 0u, leaf2);
   for (int l = 0; l < n; ++l) words[2 + size_t(l)] = uint32_t(start[size_t(l)]);
   uint64_t inner_halves = 0;
   for (int l = 0; l < leaf; ++l) {
@@ -102,11 +105,11 @@ Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const En
         const uint64_t off = below[kids[k++]];
         const uint32_t tag = tags ? lv.tag(id, s) : 0u;
         if (pointer_halves(off) == 1) {
-          header |= 1u << (2 * s);
-          put16(p++, tag << 13 | uint32_t(off));
+          header |= ssvdag_pack_code_short(s);
+          put16(p++, ssvdag_pack_short(tag, uint32_t(off)));
         } else {
-          header |= (2u | uint32_t(off >> 29)) << (2 * s);
-          const uint32_t v = tag << 29 | uint32_t(off & 0x1FFFFFFFu);
+          header |= ssvdag_pack_code_long(s, uint32_t(off));
+          const uint32_t v = ssvdag_pack_long(tag, uint32_t(off));
           put16(p++, v >> 16);
           put16(p++, v);
         }
@@ -117,6 +120,10 @@ Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const En
   }
   const DagLevel& lv = dag.level(leaf);
   for (uint32_t id = 0; id < lv.size(); ++id) {
+    if (leaf2) {
+      put16(start[size_t(leaf)] + offset[size_t(leaf)][id], lv.mask(id));
+      continue;
+    }
     const uint64_t b = dag.brick_bits(id);
     const uint64_t w = (start[size_t(leaf)] + 4 * offset[size_t(leaf)][id]) / 2;
     words[w] = uint32_t(b);
@@ -130,8 +137,9 @@ Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const En
   info.matching = tags ? dag.matching() : Matching::kIdentity;
   info.ordering = opt.ordering;
   info.compact_pointers = opt.compact_pointers;
+  info.leaf = opt.leaf_for(format);
   info.nodes_per_level = dag.nodes_per_level();
-  info.data_bytes = 2 * inner_halves + 8 * uint64_t(lv.size());
+  info.data_bytes = 2 * inner_halves + 2 * leaf_halves * uint64_t(lv.size());
   Structure s = StructureFactory::make(std::move(info), std::move(words));
   validate_structure(s);
   return s;

@@ -2,13 +2,16 @@
    zero (structures/esvdag/esvdag_layout.h). Shared by encoder, C++ decoder and GLSL.
 
    Buffer of 32-bit words, read as 16-bit half-words where noted:
-     word 0              n = number of stored levels (L - 1: levels 0 .. L-2)
-     word 1              reflection tag of the root pointer (bits 0-2)
+     word 0              n = number of stored levels (4^3 leaves: L - 1, levels 0 .. L-2;
+                         2^3 leaves: L, levels 0 .. L-1)
+     word 1              bits 0-2: reflection tag of the root pointer
+                         bit 3: leaf size, 0 = 4^3 bricks, 1 = 2^3 grids (SSVDAG_FLAG_LEAF2)
      word 2 + l          start of level l, in half-words from the buffer start
-                         (the leaf level starts on an 8-byte boundary)
-   A level is an array of level-words: half-words for inner levels 0 .. L-3, 64-bit
-   words for the leaf level L-2. Nodes are sorted by the encoder (most referenced first)
-   so that the first 2^13 level-words of each level can be reached by short pointers.
+                         (a 4^3 leaf level starts on an 8-byte boundary)
+   A level is an array of level-words: half-words for inner levels, 64-bit words for a
+   4^3 leaf level, half-words for a 2^3 leaf level. Nodes are sorted by the encoder (most
+   referenced first) so that the first 2^13 level-words of each level can be reached by
+   short pointers.
 
    Inner node: a 16-bit header, then the pointers of the present children in slot order.
      15 14 13 12 ...            3  2  1  0
@@ -20,18 +23,32 @@
      code 1b: two half-words, high half first: [31:29] tag, [28:0] offset bits 0-28;
               the code's low bit b is offset bit 29 (offsets below 2^30)
    An offset counts level-words of the child level from that level's start.
-   Leaf (level L-2): a 4^3 brick, 64 bits (half-words 0-1: voxels 0-31, 2-3: 32-63). */
+   4^3 leaf (level L-2): a brick, 64 bits (half-words 0-1: voxels 0-31, 2-3: 32-63).
+   2^3 leaf (level L-1): one half-word, bits 0-7 the voxel mask (bit i = x | y << 1 | z << 2),
+   bits 8-15 zero. The traversal reads a level L-2 node as one 4^3 brick either way
+   (ssvdag_leaf gathers the eight grids of an inner node when the leaves are 2^3). */
 #ifndef SSV_SSVDAG_LAYOUT_H
 #define SSV_SSVDAG_LAYOUT_H
 #include "structures/common/layout_shim.h"
 
 #define SSVDAG_SHORT_OFFSET_LIMIT 8192u       /* 2^13 level-words */
 #define SSVDAG_LONG_OFFSET_LIMIT 1073741824u  /* 2^30 level-words */
+#define SSVDAG_FLAG_LEAF2 8u
+
+/* Field packers, used by the encoder so the bits are written where this header reads them. */
+SSV_FUNC ssv_uint ssvdag_pack_flags(ssv_uint root_tag, ssv_uint leaf2) { return root_tag | (leaf2 != 0u ? SSVDAG_FLAG_LEAF2 : 0u); }
+/* Header code of slot s for a short pointer, and for a long one to `offset`. */
+SSV_FUNC ssv_uint ssvdag_pack_code_short(ssv_uint slot) { return 1u << (2u * slot); }
+SSV_FUNC ssv_uint ssvdag_pack_code_long(ssv_uint slot, ssv_uint offset) { return (2u | (offset >> 29u)) << (2u * slot); }
+/* The pointer's half-word (short) or its two half-words as one value, high half first (long). */
+SSV_FUNC ssv_uint ssvdag_pack_short(ssv_uint tag, ssv_uint offset) { return (tag << 13u) | offset; }
+SSV_FUNC ssv_uint ssvdag_pack_long(ssv_uint tag, ssv_uint offset) { return (tag << 29u) | (offset & 0x1FFFFFFFu); }
 
 SSV_FUNC ssv_uint ssvdag_level_count(SSV_BUF buf) { return ssv_read32(buf, 0u); }
 SSV_FUNC ssv_uint ssvdag_level_start(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 2u + level); }
 SSV_FUNC ssv_uint ssvdag_root(SSV_BUF buf) { return ssvdag_level_start(buf, 0u); }
 SSV_FUNC ssv_uint ssvdag_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 7u; }
+SSV_FUNC ssv_uint ssvdag_leaf2(SSV_BUF buf) { return (ssv_read32(buf, 1u) & SSVDAG_FLAG_LEAF2) != 0u ? 1u : 0u; }
 
 /* Half-words taken by the pointers of slots below `slot`, from the header codes. */
 SSV_FUNC ssv_uint ssvdag_pointer_halves_before(ssv_uint header, ssv_uint slot) {
@@ -69,13 +86,34 @@ SSV_FUNC ssv_uint ssvdag_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_u
     offset = (v & 0x1FFFFFFFu) | ((code & 1u) << 29u);
   }
   ssv_uint child_level = level + 1u;
-  ssv_uint scale = (child_level + 1u == ssvdag_level_count(buf)) ? 4u : 1u;
+  ssv_uint scale = (child_level + 1u == ssvdag_level_count(buf) && ssvdag_leaf2(buf) == 0u) ? 4u : 1u;
   return ssvdag_level_start(buf, child_level) + offset * scale;
 }
 
+/* The 4^3 brick of the level L-2 node at half-word `node`: stored, or gathered from its
+   2^3 grids, each mirrored by its pointer's tag. Byte s = child slot s. */
 SSV_FUNC void ssvdag_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SSV_OUT(ssv_uint) hi) {
-  lo = ssv_read32(buf, node >> 1u);
-  hi = ssv_read32(buf, (node >> 1u) + 1u);
+  if (ssvdag_leaf2(buf) == 0u) {
+    lo = ssv_read32(buf, node >> 1u);
+    hi = ssv_read32(buf, (node >> 1u) + 1u);
+    return;
+  }
+  ssv_uint level = ssvdag_level_count(buf) - 2u;
+  ssv_uint h = ssv_read16(buf, node);
+  ssv_uint w0 = 0u;
+  ssv_uint w1 = 0u;
+  for (ssv_uint s = 0u; s < 8u; ++s) {
+    if (((h >> (2u * s)) & 3u) == 0u) continue;
+    ssv_uint tag;
+    ssv_uint child = ssvdag_child(buf, level, node, s, tag);
+    ssv_uint g = ssv_reflect8(ssv_read16(buf, child) & 0xFFu, tag);
+    if (s < 4u)
+      w0 = w0 | (g << (8u * s));
+    else
+      w1 = w1 | (g << (8u * (s - 4u)));
+  }
+  lo = w0;
+  hi = w1;
 }
 
 #endif

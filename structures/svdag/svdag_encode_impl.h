@@ -11,10 +11,13 @@
 namespace ssv::detail {
 
 template <class DagT>
-Structure encode_svdag_layout(const DagT& dag, const EncodeInput& in, Format format) {
+Structure encode_svdag_layout(const DagT& dag, const EncodeInput& in, Format format, LeafSize leaf) {
   const int L = dag.levels();
-  const int leaf_level = L - 2;
-  // Word position of every node: levels 0 .. L-3 as 1 + k words, the leaves as 2.
+  const bool leaf2 = leaf == LeafSize::k2;
+  const int leaf_level = leaf2 ? L - 1 : L - 2;
+  const unsigned leaf_words = leaf2 ? 1 : 2;
+  // Word position of every node: inner levels as 1 + k words, the leaves as 1 (a 2^3
+  // grid) or 2 (a 4^3 brick).
   std::vector<std::vector<uint64_t>> pos(size_t(leaf_level + 1));
   uint64_t cur = SVDAG_ROOT_WORD;
   uint64_t nodes = 0;
@@ -24,7 +27,7 @@ Structure encode_svdag_layout(const DagT& dag, const EncodeInput& in, Format for
     p.resize(lv.size());
     for (uint32_t id = 0; id < lv.size(); ++id) {
       p[id] = cur;
-      cur += l == leaf_level ? 2 : 1 + uint64_t(std::popcount(lv.mask(id)));
+      cur += l == leaf_level ? leaf_words : 1 + uint64_t(std::popcount(lv.mask(id)));
     }
     nodes += lv.size();
   }
@@ -33,21 +36,29 @@ Structure encode_svdag_layout(const DagT& dag, const EncodeInput& in, Format for
                      " words exceed the 32-bit pointer range");
   std::vector<uint32_t> words(cur, 0);
   words[0] = uint32_t(nodes);
-  words[1] = format == Format::kUssvdag ? dag.root().tag : 0u;
+  words[1] = svdag_pack_flags(format == Format::kUssvdag ? dag.root().tag : 0u, leaf2);
   for (int l = 0; l < leaf_level; ++l) {
     const DagLevel& lv = dag.level(l);
     const auto& below = pos[size_t(l + 1)];
     for (uint32_t id = 0; id < lv.size(); ++id) {
       uint64_t w = pos[size_t(l)][id];
-      words[w] = format == Format::kUssvdag ? lv.header(id) : lv.mask(id);
+      uint32_t header = lv.mask(id);
+      if (format == Format::kUssvdag)
+        for (unsigned s = 0; s < 8; ++s)
+          if (header >> s & 1u) header |= svdag_pack_tag(s, lv.tag(id, s));
+      words[w] = header;
       for (uint32_t c : lv.children(id)) words[++w] = uint32_t(below[c]);
     }
   }
   for (uint32_t id = 0; id < dag.level(leaf_level).size(); ++id) {
-    const uint64_t b = dag.brick_bits(id);
     const uint64_t w = pos[size_t(leaf_level)][id];
-    words[w] = uint32_t(b);
-    words[w + 1] = uint32_t(b >> 32);
+    if (leaf2) {
+      words[w] = dag.level(leaf_level).mask(id);
+    } else {
+      const uint64_t b = dag.brick_bits(id);
+      words[w] = uint32_t(b);
+      words[w + 1] = uint32_t(b >> 32);
+    }
   }
   StructureInfo info;
   info.format = format;
@@ -55,6 +66,7 @@ Structure encode_svdag_layout(const DagT& dag, const EncodeInput& in, Format for
   info.grid = in.grid;
   info.voxels = in.voxels;
   info.matching = format == Format::kUssvdag ? dag.matching() : Matching::kIdentity;
+  info.leaf = leaf;
   info.nodes_per_level = dag.nodes_per_level();
   info.data_bytes = (cur - SVDAG_ROOT_WORD) * 4;
   Structure s = StructureFactory::make(std::move(info), std::move(words));

@@ -3,25 +3,38 @@
    reflection tags in the header padding.
 
    Buffer of 32-bit words:
-     word 0            node count of the buffer's inner levels (informational)
-     word 1            reflection tag of the root pointer (bits 0-2; 0 for SVDAG)
-     word 2 ...        inner nodes of levels 0 .. L-3, level by level, then the leaves
+     word 0            node count of the buffer (informational)
+     word 1            bits 0-2: reflection tag of the root pointer (0 for SVDAG)
+                       bit 3: leaf size, 0 = 4^3 bricks, 1 = 2^3 grids (SVDAG_FLAG_LEAF2)
+     word 2 ...        inner nodes level by level, then the leaves
 
-   Inner node (levels 0 .. L-3), 1 + k words for k children:
+   Inner node (levels 0 .. L-3, or 0 .. L-2 with 2^3 leaves), 1 + k words for k children:
      31                    8 7          0
      +----------------------+------------+
      | padding: 0 (SVDAG)   | child mask |   header: bit s set = child slot s present
      +----------------------+------------+
      | word index of the first present child      |   absolute, into this buffer
      | ... one word per present child, slot order |
-   Leaf (level L-2), a 4^3 brick of 64 voxels in 2 words:
+   Leaf with 4^3 bricks (level L-2), 64 voxels in 2 words:
      word 0: voxels 0-31, word 1: voxels 32-63 (bit = 6-bit local Morton index)
-   The root node is at word 2. */
+   Leaf with 2^3 grids (level L-1), one word, as the SSVDAG authors store SVDAG/USSVDAG:
+     31                    8 7          0
+     +----------------------+------------+
+     | 0                    | voxel mask |   bit i = voxel x | y << 1 | z << 2
+     +----------------------+------------+
+   Either way the traversal reads a level L-2 node as one 4^3 brick (svdag_leaf gathers
+   the eight grids of an inner node when the leaves are 2^3). The root node is at word 2. */
 #ifndef SSV_SVDAG_LAYOUT_H
 #define SSV_SVDAG_LAYOUT_H
 #include "structures/common/layout_shim.h"
 
 #define SVDAG_ROOT_WORD 2u
+#define SVDAG_FLAG_LEAF2 8u
+
+/* Field packers, used by the encoder so the bits are written where this header reads them. */
+SSV_FUNC ssv_uint svdag_pack_flags(ssv_uint root_tag, ssv_uint leaf2) { return root_tag | (leaf2 != 0u ? SVDAG_FLAG_LEAF2 : 0u); }
+/* The header word of an inner node: mask, and for USSVDAG each present slot's tag. */
+SSV_FUNC ssv_uint svdag_pack_tag(ssv_uint slot, ssv_uint tag) { return tag << (8u + 3u * slot); }
 
 SSV_FUNC ssv_uint svdag_root(SSV_BUF buf) { return SVDAG_ROOT_WORD; }
 SSV_FUNC ssv_uint svdag_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 7u; }
@@ -41,9 +54,31 @@ SSV_FUNC ssv_uint svdag_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_ui
   return ssv_read32(buf, svdag_pointer_word(header, node, slot));
 }
 
+SSV_FUNC ssv_uint svdag_leaf2(SSV_BUF buf) { return (ssv_read32(buf, 1u) & SVDAG_FLAG_LEAF2) != 0u ? 1u : 0u; }
+
+/* The 4^3 brick of the level L-2 node at `node`: stored, or gathered from its 2^3 grids,
+   each mirrored by its pointer's tag (header padding, 0 in SVDAG). Byte s = child slot s. */
 SSV_FUNC void svdag_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SSV_OUT(ssv_uint) hi) {
-  lo = ssv_read32(buf, node);
-  hi = ssv_read32(buf, node + 1u);
+  if (svdag_leaf2(buf) == 0u) {
+    lo = ssv_read32(buf, node);
+    hi = ssv_read32(buf, node + 1u);
+    return;
+  }
+  ssv_uint header = ssv_read32(buf, node);
+  ssv_uint w0 = 0u;
+  ssv_uint w1 = 0u;
+  ssv_uint p = node + 1u;
+  for (ssv_uint s = 0u; s < 8u; ++s) {
+    if (((header >> s) & 1u) == 0u) continue;
+    ssv_uint g = ssv_reflect8(ssv_read32(buf, ssv_read32(buf, p)) & 0xFFu, (header >> (8u + 3u * s)) & 7u);
+    p = p + 1u;
+    if (s < 4u)
+      w0 = w0 | (g << (8u * s));
+    else
+      w1 = w1 | (g << (8u * (s - 4u)));
+  }
+  lo = w0;
+  hi = w1;
 }
 
 #endif

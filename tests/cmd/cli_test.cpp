@@ -117,6 +117,26 @@ TEST_F(Cli, StructureFilesAreByteIdenticalForAnyThreadCount) {
   }
 }
 
+TEST_F(Cli, SymvoxMatchingBuildsVerifiesAndIsThreadIndependent) {
+  const std::string common = "build proc:atrium -L 8 -q --structures ussvdag,ssvdag -o ";
+  ASSERT_EQ(run(common + (dir_ / "s1").string() + " -j 1 --matching symvox").code, 0);
+  ASSERT_EQ(run(common + (dir_ / "s2").string() + " -j 2 --matching symvox").code, 0);
+  ASSERT_EQ(run(common + (dir_ / "e").string()).code, 0);
+  for (const char* f : {"ussvdag", "ssvdag"})
+    EXPECT_EQ(slurp(dir_ / "s1" / (std::string(f) + ".ssv")), slurp(dir_ / "s2" / (std::string(f) + ".ssv"))) << f;
+  const auto s = nlohmann::json::parse(slurp(dir_ / "s1" / "build.json"));
+  const auto e = nlohmann::json::parse(slurp(dir_ / "e" / "build.json"));
+  EXPECT_EQ(s["structures"]["ssvdag"]["matching"], "symvox");
+  const auto& sn = s["structures"]["ssvdag"]["nodes_per_level"];
+  const auto& en = e["structures"]["ssvdag"]["nodes_per_level"];
+  for (size_t l = 0; l < en.size(); ++l) EXPECT_GE(sn[l].get<uint64_t>(), en[l].get<uint64_t>()) << l;
+  const auto v = run("verify " + (dir_ / "s1").string());
+  EXPECT_EQ(v.code, 0) << v.out;
+  const auto st = run("stats --json " + (dir_ / "s1" / "ssvdag.ssv").string());
+  ASSERT_EQ(st.code, 0) << st.out;
+  EXPECT_EQ(nlohmann::json::parse(st.out)["matching"], "symvox");
+}
+
 TEST_F(Cli, ExactMatchingNeverHasMoreNodesThanPaper) {
   for (const char* scene : {"plant", "statue", "atrium"}) {
     ASSERT_EQ(run(std::string("build proc:") + scene + " -L 8 -q --structures ussvdag,ssvdag -o " + (dir_ / "e").string()).code, 0);

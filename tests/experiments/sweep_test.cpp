@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "common/atomic_file.h"
@@ -83,6 +85,26 @@ TEST(SweepConfig, RejectsBadConfigsNamingTheField) {
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "axes": {"matching": ["fuzzy"]}})", "fuzzy");
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "colour": 1})", "colour");
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "trace": {"backends": ["vulkan"]}})", "vulkan");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "trace": {"structures": ["octree"]}})", "'octree' in trace.structures");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "trace": {"structures": ["svo"]}})", "not traversable");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "axes": {"leaf_size": [8]}})", "leaf_size");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "axes": {"leaf_size": []}})", "leaf_size");
+}
+
+// "paper" resolves per format; an ablation value that equals a format's default is not
+// a second run of it.
+TEST(SweepConfig, LeafSizeAxisResolvesPerFormat) {
+  const auto j = nlohmann::json::parse(
+      R"({"datasets": ["proc:plant"], "levels": [5], "structures": ["svo", "svdag", "ssvdag"],
+          "axes": {"leaf_size": ["paper", 4]}})");
+  const SweepConfig c = parse_sweep_config(j, "test");
+  std::map<std::string, std::set<int>> leaves;
+  for (const RunSpec& r : c.runs) leaves[format_name(r.format)].insert(leaf_side(r.leaf));
+  EXPECT_EQ(leaves["svdag"], (std::set<int>{2, 4}));
+  EXPECT_EQ(leaves["ssvdag"], (std::set<int>{4}));
+  EXPECT_EQ(c.runs.size(), 1u + 2u + 1u);
+  // Only 2^3 runs name their leaf size in the run id, so 4^3 runs keep their old ids.
+  for (const RunSpec& r : c.runs) EXPECT_EQ(r.config_json().contains("leaf_size"), r.format != Format::kSvo && r.leaf == LeafSize::k2);
 }
 
 TEST_F(Sweep, ResumesAndRerunsWithoutBuilding) {
@@ -111,19 +133,83 @@ TEST_F(Sweep, ResumesAndRerunsWithoutBuilding) {
   EXPECT_EQ(run_sweep(c, options()).executed, some.extension() == ".json" ? 1u : 0u);
 }
 
+TEST(SweepShards, TakeWholeGroupsBalancedByCost) {
+  nlohmann::json j = small_config();
+  j["datasets"] = {"proc:plant", "proc:atrium", "proc:statue"};
+  j["levels"] = {5, 6, 7, 8};
+  const SweepConfig c = parse_sweep_config(j, "test");
+  std::map<std::pair<std::string, int>, std::vector<RunSpec>> groups;
+  for (const RunSpec& r : c.runs) groups[{r.scene, r.levels}].push_back(r);
+  double total = 0, biggest = 0;
+  for (auto& [k, g] : groups) total += group_cost(g), biggest = std::max(biggest, group_cost(g));
+  // A group of level L costs 4^L per reduction pass: exact (with the plain graph) and paper.
+  EXPECT_DOUBLE_EQ(group_cost(groups[{"proc:plant", 6}]), 2.0 * 4096);
+  EXPECT_DOUBLE_EQ(group_cost(groups[{"proc:plant", 7}]), 4 * group_cost(groups[{"proc:plant", 6}]));
+  for (int n = 1; n <= 6; ++n) {
+    std::vector<int> owner(c.runs.size(), -1);
+    std::map<std::pair<std::string, int>, std::set<int>> shards_of_group;
+    double max_load = 0;
+    for (int i = 0; i < n; ++i) {
+      const auto mine = shard_runs(c, i, n);
+      EXPECT_EQ(mine, shard_runs(c, i, n)) << "deterministic";
+      EXPECT_TRUE(std::is_sorted(mine.begin(), mine.end()));
+      std::set<std::pair<std::string, int>> mine_groups;
+      for (size_t r : mine) {
+        EXPECT_EQ(owner[r], -1) << "run " << r << " in two shards";
+        owner[r] = i;
+        shards_of_group[{c.runs[r].scene, c.runs[r].levels}].insert(i);
+        mine_groups.insert({c.runs[r].scene, c.runs[r].levels});
+      }
+      double load = 0;
+      for (const auto& k : mine_groups) load += group_cost(groups[k]);
+      max_load = std::max(max_load, load);
+    }
+    for (size_t r = 0; r < c.runs.size(); ++r) EXPECT_NE(owner[r], -1) << "run " << r << " in no shard (n=" << n << ")";
+    for (const auto& [k, s] : shards_of_group) EXPECT_EQ(s.size(), 1u) << k.first << " L" << k.second << " split";
+    // Greedy longest-processing-time: no shard exceeds the mean load by more than one group.
+    EXPECT_LE(max_load, total / n + biggest) << "n=" << n;
+  }
+  // With as many shards as level-8 groups, each of those gets a shard of its own.
+  for (int i = 0; i < 3; ++i) {
+    std::set<int> levels;
+    for (size_t r : shard_runs(c, i, 3)) levels.insert(c.runs[r].levels);
+    EXPECT_EQ(levels.count(8), 1u);
+    EXPECT_EQ(*levels.rbegin(), 8);
+  }
+  EXPECT_THROW(shard_runs(c, 2, 2), UsageError);
+}
+
 TEST_F(Sweep, ShardsPartitionTheRunsAndMergeToTheSameRecords) {
   const SweepConfig c = parse_sweep_config(small_config(), "test");
-  size_t total = 0;
+  size_t total = 0, builds = 0;
   for (int i = 0; i < 3; ++i) {
     SweepOptions o = options();
     o.shard_index = i;
     o.shard_count = 3;
-    total += run_sweep(c, o).executed;
+    const SweepSummary s = run_sweep(c, o);
+    total += s.executed;
+    builds += s.builds;
   }
   EXPECT_EQ(total, c.runs.size());
+  EXPECT_EQ(builds, 4u) << "each (scene, level) group is voxelized and reduced in one shard only";
   EXPECT_EQ(record_count(), c.runs.size());
   SweepOptions whole = options();
   EXPECT_EQ(run_sweep(c, whole).executed, 0u);
+  // The same sweep unsharded, elsewhere: the same records but for timings and machine.
+  SweepOptions one = options();
+  one.out = dir_ / "unsharded";
+  EXPECT_EQ(run_sweep(c, one).executed, c.runs.size());
+  for (const RunSpec& r : c.runs) {
+    auto a = nlohmann::json::parse(read_file(dir_ / "records" / (r.run_id() + ".json")));
+    auto b = nlohmann::json::parse(read_file(one.out / "records" / (r.run_id() + ".json")));
+    for (auto* j : {&a, &b}) {
+      j->erase("build");
+      if ((*j)["trace"].is_object()) (*j)["trace"].erase("frame_seconds"), (*j)["trace"].erase("median_frame_seconds"),
+          (*j)["trace"].erase("fps"), (*j)["trace"].erase("rays_per_second");
+      (*j)["input"].erase("path");
+    }
+    EXPECT_EQ(a, b) << r.run_id();
+  }
   SweepOptions bad = options();
   bad.shard_index = 3;
   bad.shard_count = 3;

@@ -25,7 +25,13 @@ std::vector<Structure> scene_structures(const std::string& name, int levels) {
   Reducer red(reduce_options_for(req, levels));
   voxelize(soup, g, 2, [&](std::span<const Brick> b) { red.consume(b); });
   const auto r = red.finish();
-  return encode_all(r, EncodeInput{g, r.svo.voxels}, req);
+  // Both leaf sizes of every format: the 2^3 grids are gathered into bricks by the layout.
+  std::vector<Structure> all;
+  for (LeafSize leaf : {LeafSize::k2, LeafSize::k4}) {
+    req.encode.leaf = leaf;
+    for (Structure& s : encode_all(r, EncodeInput{g, r.svo.voxels}, req)) all.push_back(std::move(s));
+  }
+  return all;
 }
 
 TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
@@ -47,7 +53,7 @@ TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
         size_t hits = 0, colour_off = 0;
         for (size_t i = 0; i < c.hits.size(); ++i) {
           const SsvHit &a = c.hits[i], &b = g.hits[i];
-          ASSERT_EQ(a.hit, b.hit) << format_name(s.info().format) << " " << scene << "/" << cam << " pixel " << i;
+          ASSERT_EQ(a.hit, b.hit) << format_name(s.info().format) << " leaf " << leaf_side(s.info().leaf) << " " << scene << "/" << cam << " pixel " << i;
           if (!a.hit) continue;
           ++hits;
           ASSERT_EQ(a.x, b.x) << i;
@@ -68,7 +74,7 @@ TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
         ++compared;
       }
   }
-  EXPECT_EQ(compared, 24);
+  EXPECT_EQ(compared, 48);
 }
 
 // A structure over the driver's storage block limit is split over several buffers; force

@@ -148,6 +148,7 @@ std::vector<SsvRay> stress_rays(int levels, const std::vector<uint64_t>& codes, 
   return rays;
 }
 
+// Every format with both leaf sizes (2^3 grids gathered into bricks, and stored bricks).
 std::vector<Structure> traced_structures(const std::vector<uint64_t>& codes, int levels, std::vector<Format> formats) {
   StructureRequest req;
   req.formats = std::move(formats);
@@ -158,7 +159,15 @@ std::vector<Structure> traced_structures(const std::vector<uint64_t>& codes, int
   in.grid.levels = levels;
   in.grid.size = 1;
   in.voxels = r.svo.voxels;
-  return encode_all(r, in, req);
+  std::vector<Structure> all;
+  for (LeafSize leaf : {LeafSize::k2, LeafSize::k4}) {
+    req.encode.leaf = leaf;
+    for (Structure& s : encode_all(r, in, req)) {
+      EXPECT_EQ(s.info().leaf, leaf);
+      all.push_back(std::move(s));
+    }
+  }
+  return all;
 }
 
 void check_against_reference(const std::vector<uint64_t>& codes, int levels, int rays_count, uint64_t seed) {
@@ -172,7 +181,7 @@ void check_against_reference(const std::vector<uint64_t>& codes, int levels, int
     for (const Structure& s : structures) {
       const SsvHit got = trace_ray(s, ray);
       ASSERT_EQ(got.bound_reached, 0u);
-      ASSERT_EQ(got.hit, want.hit) << format_name(s.info().format) << " ray o=(" << ray.ox << "," << ray.oy << ","
+      ASSERT_EQ(got.hit, want.hit) << format_name(s.info().format) << " leaf " << leaf_side(s.info().leaf) << " ray o=(" << ray.ox << "," << ray.oy << ","
                                    << ray.oz << ") d=(" << ray.dx << "," << ray.dy << "," << ray.dz << ")";
       if (!want.hit) continue;
       ASSERT_EQ(got.x, want.x) << format_name(s.info().format);

@@ -44,13 +44,13 @@ TEST_P(EveryFormat, DecodesToExactlyTheVoxelsItWasBuiltFrom) {
   int cases = 0;
   for (GridKind k : {GridKind::kRandomSparse, GridKind::kRandomDense, GridKind::kSphereShell, GridKind::kRepeatedMirrored})
     for (int levels : {2, 3, 5, 6})
-      for (Matching m : {Matching::kExact, Matching::kPaper}) {
+      for (Matching m : {Matching::kExact, Matching::kPaper, Matching::kSymvox}) {
         const auto b = build(test::make_grid(k, levels, 100 + levels), levels, f, m);
         ASSERT_EQ(b.structures.size(), 1u);
         EXPECT_EQ(decode_codes(b.structures[0]), b.codes) << format_name(f) << " kind " << int(k) << " L" << levels;
         ++cases;
       }
-  EXPECT_EQ(cases, 32);
+  EXPECT_EQ(cases, 48);
 }
 
 TEST_P(EveryFormat, LosslessUnderEveryEncodingOption) {
