@@ -16,6 +16,20 @@ endif()
 
 option(SSVDAG_BUILD_TESTS "Build the unit tests" ON)
 option(SSVDAG_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
+option(SSVDAG_WERROR "Treat compiler warnings in our sources as errors (CI)" OFF)
+# ASan + UBSan (scripts/sanitize.sh): every UB report aborts, -O1 keeps the suite fast enough.
+option(SSVDAG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (-O1 -g)" OFF)
+# libFuzzer targets (fuzz/, scripts/fuzz.sh): clang only; builds just the readers they need.
+option(SSVDAG_FUZZ "Build only the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(SSVDAG_SANITIZE OR SSVDAG_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -O1 -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+set(SSVDAG_WARNINGS -Wall -Wextra)
+if(SSVDAG_WERROR)
+  list(APPEND SSVDAG_WARNINGS -Werror)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(glm CONFIG REQUIRED)
@@ -32,9 +46,19 @@ find_package(embree 3 CONFIG REQUIRED)
 # Reference storage rows (experiments/reference_storage.cpp only): OpenVDB through the
 # FindOpenVDB.cmake module Debian ships, and zstd through pkg-config.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB)
+# Debian's FindOpenVDB.cmake prints a stray "COMPONENT = openvdb" (a NOTICE message):
+# show only warnings and errors while it runs.
+set(_ssv_log_level "${CMAKE_MESSAGE_LOG_LEVEL}")
+set(CMAKE_MESSAGE_LOG_LEVEL WARNING)
 find_package(OpenVDB REQUIRED)
+set(CMAKE_MESSAGE_LOG_LEVEL "${_ssv_log_level}")
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+
+if(SSVDAG_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 
 # Git revision baked into every result record, refreshed at each build.
 set(SSVDAG_VERSION_CPP ${CMAKE_BINARY_DIR}/generated/ssvdag_version.cpp)
@@ -68,7 +92,7 @@ add_library(ssvdag_core STATIC ${SSVDAG_LIB_SOURCES} ${SSVDAG_VERSION_CPP}
   ${CMAKE_BINARY_DIR}/generated/embedded_sources.cpp)
 add_dependencies(ssvdag_core ssvdag_version)
 target_include_directories(ssvdag_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_compile_options(ssvdag_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_compile_options(ssvdag_core PRIVATE ${SSVDAG_WARNINGS} -Wno-unused-parameter)
 target_link_libraries(ssvdag_core PUBLIC Threads::Threads glm::glm nlohmann_json::nlohmann_json
   OpenMeshCore ZLIB::ZLIB libzip::zip OpenSSL::Crypto OpenGL::OpenGL OpenGL::EGL embree)
 target_link_libraries(ssvdag_core PRIVATE OpenVDB::openvdb PkgConfig::ZSTD)
@@ -86,7 +110,7 @@ target_sources(ssvdag PRIVATE ${SSVDAG_CMD_SOURCES})
 find_package(glfw3 CONFIG REQUIRED)
 target_link_libraries(ssvdag PRIVATE ssvdag_core CLI11::CLI11 glfw)
 target_compile_definitions(ssvdag PRIVATE SSVDAG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_compile_options(ssvdag PRIVATE -Wall -Wextra)
+target_compile_options(ssvdag PRIVATE ${SSVDAG_WARNINGS})
 
 if(SSVDAG_BUILD_TESTS)
   enable_testing()

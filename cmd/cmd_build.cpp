@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <cstdio>
+#include <iterator>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -18,7 +20,7 @@ std::vector<Format> parse_formats(const std::string& list) {
   for (std::string name; std::getline(ss, name, ',');) {
     if (name.empty()) continue;
     const auto f = parse_format(name);
-    if (!f) throw UsageError("unknown structure '" + name + "' (known: svo, svdag, esvdag, ussvdag, ssvdag)");
+    if (!f) throw UsageError("unknown structure '" + name + "' (known: svo, svdag, esvdag, ussvdag, ssvdag, psvo)");
     if (std::find(out.begin(), out.end(), *f) == out.end()) out.push_back(*f);
   }
   if (out.empty()) throw UsageError("--structures lists no structure");
@@ -33,7 +35,10 @@ void print_table(const nlohmann::json& rec) {
               (unsigned long long)rec["input"]["degenerate_triangles"].get<uint64_t>(),
               rec["timings_s"]["total"].get<double>());
   std::printf("  %-8s %14s %12s %10s\n", "format", "nodes", "MiB", "bits/vox");
-  for (Format f : kAllFormats) {
+  // psvo (the trace baseline) is not one of the five compared structures, but is built on request.
+  std::vector<Format> shown(std::begin(kAllFormats), std::end(kAllFormats));
+  shown.push_back(Format::kPointerSvo);
+  for (Format f : shown) {
     const std::string name = format_name(f);
     if (!rec["structures"].contains(name)) continue;
     const auto& s = rec["structures"][name];
@@ -55,7 +60,8 @@ Action add_build(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   sub->add_option("input", o->input, "Mesh file (obj, ply, off, stl; .gz/.zip) or proc:plant|statue|atrium")->required();
   sub->add_option("--levels,-L", o->levels, "Octree levels: resolution 2^L per axis")->required()->check(CLI::Range(2, 20));
-  sub->add_option("--structures", o->structures, "Comma-separated: svo,svdag,esvdag,ussvdag,ssvdag");
+  sub->add_option("--structures", o->structures,
+                  "Comma-separated: svo,svdag,esvdag,ussvdag,ssvdag (default), psvo (pointer SVO, the trace baseline)");
   sub->add_option("--matching", o->matching, "Reflection matching for ussvdag/ssvdag")
       ->check(CLI::IsMember({"exact", "paper", "symvox"}));
   sub->add_option("--ordering", o->ordering, "Node order in esvdag/ssvdag levels")

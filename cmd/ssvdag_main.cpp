@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <exception>
 #include <map>
+#include <string>
 
 #include "cmd/commands.h"
 #include "common/errors.h"
@@ -17,6 +18,19 @@ int main(int argc, char** argv) {
     const size_t before = app.get_subcommands({}).size();
     cmd::Action a = add(app);
     actions[app.get_subcommands({})[before]] = std::move(a);
+  }
+  // CLI11 answers an unknown first word with "A subcommand is required"; name it instead.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string known;
+    bool found = false;
+    for (CLI::App* sub : app.get_subcommands({})) {
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+      found = found || sub->check_name(argv[1]);
+    }
+    if (!found) {
+      std::fprintf(stderr, "ssvdag: unknown subcommand '%s' (known: %s); see ssvdag --help\n", argv[1], known.c_str());
+      return cmd::kUsage;
+    }
   }
   try {
     app.parse(argc, argv);

@@ -119,7 +119,7 @@ BuildOutcome run_build(const BuildConfig& cfg) {
   t = Clock::now();
   EncodeInput in{grid, red.svo.voxels};
   BuildOutcome out;
-  out.structures = encode_all(red, in, cfg.request);
+  out.structures = encode_all_consuming(red, in, cfg.request);
   const double t_encode = seconds_since(t);
 
   nlohmann::json& j = out.record;

@@ -44,8 +44,10 @@ struct VerifyItem {
 };
 
 // Checks every structure listed in dir/build.json against a fresh voxelization of the
-// recorded input at the recorded level. Throws InputError when the input cannot be found
-// or has changed (sha256).
+// recorded input at the recorded level: one voxelization, each structure's brick cursor
+// pulled in lockstep from its sink. Memory is the loaded DAG structures plus a batch
+// each (a large SVO streams from its file), independent of N^3. Throws InputError when
+// the input cannot be found or has changed (sha256).
 std::vector<VerifyItem> verify_build_dir(const std::filesystem::path& dir, int threads,
                                          const std::filesystem::path& data_root);
 

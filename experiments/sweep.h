@@ -41,6 +41,10 @@ struct SweepConfig {
   std::string name;
   std::vector<RunSpec> runs;  // in a fixed order: shards and resumes rely on it
   int threads = 0;            // 0: all hardware threads
+  // Above this level the voxelization is not cached (as the pointerless SVO, it is
+  // gigabytes at 64K^3); every matching of a group is reduced in the same single pass
+  // over the voxels either way.
+  int voxel_cache_max_levels = kMaxLevels;
 };
 
 // Parses a sweep config; throws UsageError naming the file and the field on any problem.

@@ -52,17 +52,21 @@ std::vector<T> list_of(const nlohmann::json& j, const char* key, std::vector<T> 
   }
 }
 
-}  // namespace
+// More runs than any real sweep (the paper preset has a few hundred): a config whose axes
+// multiply past this is a mistake, and would otherwise take memory without bound.
+constexpr size_t kMaxSweepRuns = 100000;
 
-SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origin) {
+SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string& origin) {
   if (!j.is_object()) throw UsageError(origin + ": a sweep config is a JSON object");
   static const std::set<std::string> known = {"name", "description", "datasets", "levels", "structures", "axes",
-                                              "trace", "reference_storage", "threads"};
+                                              "trace", "reference_storage", "threads",
+                                              "voxel_cache_max_levels"};
   for (auto& [k, v] : j.items())
     if (!known.count(k)) throw UsageError(origin + ": unknown field '" + k + "'");
   SweepConfig cfg;
   cfg.name = j.value("name", std::string("sweep"));
   cfg.threads = j.value("threads", 0);
+  cfg.voxel_cache_max_levels = j.value("voxel_cache_max_levels", kMaxLevels);
   if (!j.contains("datasets") || !j.contains("levels")) throw UsageError(origin + ": 'datasets' and 'levels' are required");
   const auto datasets = list_of<std::string>(j, "datasets", {}, origin);
   const auto levels = list_of<int>(j, "levels", {}, origin);
@@ -177,6 +181,8 @@ SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origi
               // part of that ablation (the paper's section 4.2).
               const bool default_options =
                   m != Matching::kPaper && m != Matching::kSymvox && (!o || *o == Ordering::kRefs) && c;
+              if (cfg.runs.size() + traces.size() + 1 > kMaxSweepRuns)
+                throw UsageError(origin + ": the sweep has more than " + std::to_string(kMaxSweepRuns) + " runs");
               if (!traced || (!trace_all_options && !default_options)) {
                 cfg.runs.push_back(r);
                 continue;
@@ -189,6 +195,18 @@ SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origi
       }
   if (cfg.runs.empty()) throw UsageError(origin + ": the sweep has no runs");
   return cfg;
+}
+
+}  // namespace
+
+SweepConfig parse_sweep_config(const nlohmann::json& j, const std::string& origin) {
+  // A field of the wrong JSON type (a string "name" given as a number, a "width" given as
+  // a string) makes nlohmann::json throw from j.value() and friends: a config error too.
+  try {
+    return parse_sweep_config_fields(j, origin);
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError(origin + ": a field has the wrong type: " + e.what());
+  }
 }
 
 SweepConfig load_sweep_config(const std::filesystem::path& file) {

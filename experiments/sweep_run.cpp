@@ -138,62 +138,85 @@ std::string describe(const RunSpec& r) {
   return d;
 }
 
-// Builds every structure of `need` for one (scene, levels) into dir. The voxelization is
-// cached too, as the pointerless SVO (it decodes to exactly the voxelizer's bricks), so a
-// later sweep asking for new options of the same scene skips reading and voxelizing.
+// Builds every structure of `need` for one (scene, levels) into dir, with one pass over
+// the voxels that feeds one reducer per matching. The voxelization is cached too (up to
+// cache_voxels), as the pointerless SVO (it decodes to exactly the voxelizer's bricks),
+// so a later sweep asking for new options of the same scene skips reading and voxelizing.
 void build_group(Scene& sc, const std::string& spec, int levels, const std::vector<RunSpec>& need, const fs::path& dir,
-                 const fs::path& data_root, int threads) {
+                 const fs::path& data_root, int threads, bool cache_voxels, bool force) {
   fs::create_directories(dir);
   const bool group_rss = reset_peak_rss();
   const fs::path vox_file = dir / "svo.ssv";
-  const bool have_vox = fs::exists(vox_file) && fs::exists(dir / "svo.json");
+  const bool have_vox = !force && fs::exists(vox_file) && fs::exists(dir / "svo.json");
   nlohmann::json base;
   std::optional<Structure> vox;
   if (have_vox) {
     vox = load_structure(vox_file);
     base = nlohmann::json::parse(read_file(dir / "svo.json"));
   }
-  // One reduction per matching (the plain graph and the SVO ride along the first).
+  // One reducer per matching (the plain graph and the SVO ride along the first).
   std::map<Matching, std::vector<RunSpec>> by_matching;
   for (const RunSpec& r : need) by_matching[format_is_symmetric(r.format) ? r.matching : Matching::kExact].push_back(r);
-  for (auto& [m, runs] : by_matching) {
+  struct Pass {
+    std::vector<RunSpec> runs;
     StructureRequest req;
-    req.matching = m;
-    req.formats.clear();
+    std::unique_ptr<Reducer> red;
+    double t_sink = 0;  // time inside this reduction while the voxels stream in
+  };
+  std::vector<Pass> passes;
+  const bool write_vox_cache = !vox && cache_voxels;
+  for (auto& [m, runs] : by_matching) {
+    Pass p;
+    p.runs = runs;
+    p.req.matching = m;
+    p.req.formats.clear();
     for (const RunSpec& r : runs)
-      if (std::find(req.formats.begin(), req.formats.end(), r.format) == req.formats.end()) req.formats.push_back(r.format);
-    if (!vox && std::find(req.formats.begin(), req.formats.end(), Format::kSvo) == req.formats.end())
-      req.formats.push_back(Format::kSvo);
-    const auto t0 = Clock::now();
-    double t_read = 0, t_vox = 0;
-    Reducer red(reduce_options_for(req, levels));
-    // Every structure is checked lossless against the stream it was built from: equal
-    // 64-bit hashes of the brick streams (codes and bits) before it is cached.
-    uint64_t stream_hash = 0xCBF29CE484222325ull;
-    double t_sink = 0;  // time inside the reduction while the voxels stream in
-    auto consume = [&](std::span<const Brick> b) {
-      const auto ts = Clock::now();
-      stream_hash = fnv1a64(b.data(), b.size() * sizeof(Brick), stream_hash);
-      red.consume(b);
-      t_sink += since(ts);
-    };
-    GridSpec grid;
-    if (vox) {
-      grid = vox->info().grid;
-      decode_bricks(*vox, consume);
-      t_vox = since(t0) - t_sink;
-    } else {
-      if (!sc.soup) sc.soup = load_scene(spec, data_root, &sc.info);
-      t_read = since(t0);
-      std::array<double, 3> lo, hi;
-      sc.soup->bounds(lo, hi);
-      grid = grid_for_bounds(lo, hi, levels);
-      voxelize(*sc.soup, grid, threads, consume);
-      t_vox = since(t0) - t_read - t_sink;
+      if (std::find(p.req.formats.begin(), p.req.formats.end(), r.format) == p.req.formats.end())
+        p.req.formats.push_back(r.format);
+    const bool has_svo = std::find(p.req.formats.begin(), p.req.formats.end(), Format::kSvo) != p.req.formats.end();
+    if (passes.empty() && write_vox_cache && !has_svo) p.req.formats.push_back(Format::kSvo);
+    p.red = std::make_unique<Reducer>(reduce_options_for(p.req, levels));
+    passes.push_back(std::move(p));
+  }
+  const auto t0 = Clock::now();
+  double t_read = 0, t_vox = 0;
+  // Every structure is checked lossless against the stream it was built from: equal
+  // 64-bit hashes of the brick streams (codes and bits) before it is cached.
+  uint64_t stream_hash = 0xCBF29CE484222325ull;
+  double t_hash = 0;
+  auto consume = [&](std::span<const Brick> b) {
+    auto ts = Clock::now();
+    stream_hash = fnv1a64(b.data(), b.size() * sizeof(Brick), stream_hash);
+    t_hash += since(ts);
+    for (Pass& p : passes) {
+      ts = Clock::now();
+      p.red->consume(b);
+      p.t_sink += since(ts);
     }
+  };
+  GridSpec grid;
+  if (vox) {
+    grid = vox->info().grid;
+    decode_bricks(*vox, consume);
+  } else {
+    if (!sc.soup) sc.soup = load_scene(spec, data_root, &sc.info);
+    t_read = since(t0);
+    std::array<double, 3> lo, hi;
+    sc.soup->bounds(lo, hi);
+    grid = grid_for_bounds(lo, hi, levels);
+    voxelize(*sc.soup, grid, threads, consume);
+  }
+  t_vox = since(t0) - t_read - t_hash;
+  for (const Pass& p : passes) t_vox -= p.t_sink;
+  const nlohmann::json input =
+      vox ? base["input"]
+          : nlohmann::json{{"spec", spec}, {"path", sc.info.resolved}, {"sha256", sc.info.sha256},
+                           {"triangles", sc.info.triangles}, {"degenerate_triangles", sc.info.degenerate}};
+  for (Pass& p : passes) {
     const auto t1 = Clock::now();
-    const auto result = red.finish();
-    const double t_reduce = t_sink + since(t1);
+    auto result = p.red->finish();
+    p.red.reset();
+    const double t_reduce = p.t_sink + since(t1);
     // Checks a structure against the stream it was built from, then caches it with the
     // record of its build.
     auto store = [&](const Structure& st, const std::string& name, double t_enc) {
@@ -203,12 +226,14 @@ void build_group(Scene& sc, const std::string& spec, int levels, const std::vect
         throw VerifyError(spec + " L" + std::to_string(levels) + ": " + name + " does not decode to the voxels it was built from");
       write_structure(dir / (name + ".ssv"), st);
       const nlohmann::json meta = {
-          {"input", vox ? base["input"] : nlohmann::json{{"spec", spec}, {"path", sc.info.resolved}, {"sha256", sc.info.sha256},
-                                                         {"triangles", sc.info.triangles},
-                                                         {"degenerate_triangles", sc.info.degenerate}}},
+          {"input", input},
           {"timings_s", {{"read", t_read}, {"voxelize", t_vox}, {"reduce", t_reduce}, {"encode", t_enc},
                          {"total", t_read + t_vox + t_reduce + t_enc}}},
           {"voxelization_from_cache", bool(vox)},
+          {"matchings_in_pass", passes.size()},
+          // The pointerless SVO's size is its node count (one byte each), known without
+          // writing it: Table 2's SVO row where the SVO itself is too large to store.
+          {"svo_nodes", result.svo.total()},
           {"verified_lossless", true},
           {"peak_rss_bytes", group_peak_rss_bytes(group_rss)},
           {"peak_rss_scope", group_rss ? "group" : "process"},
@@ -218,11 +243,11 @@ void build_group(Scene& sc, const std::string& spec, int levels, const std::vect
     };
     // Encode and write each structure with the options of the runs that need it.
     std::set<std::string> written;
-    for (const RunSpec& r : runs) {
+    for (const RunSpec& r : p.runs) {
       const std::string name = cache_name(r);
       if (written.count(name)) continue;
       written.insert(name);
-      StructureRequest one = req;
+      StructureRequest one = p.req;
       one.formats = {r.format};
       one.encode.ordering = r.ordering.value_or(Ordering::kRefs);
       one.encode.compact_pointers = r.compaction;
@@ -231,17 +256,13 @@ void build_group(Scene& sc, const std::string& spec, int levels, const std::vect
       const auto st = encode_all(result, EncodeInput{grid, result.svo.voxels}, one);
       store(st[0], name, since(te));
     }
-    if (!vox) {
+    if (&p == &passes.front() && write_vox_cache && !written.count("svo")) {
       // The voxelization cache, written even when no run asked for the SVO.
-      if (!written.count("svo")) {
-        StructureRequest v = req;
-        v.formats = {Format::kSvo};
-        const auto te = Clock::now();
-        const auto st = encode_all(result, EncodeInput{grid, result.svo.voxels}, v);
-        store(st[0], "svo", since(te));
-      }
-      vox = load_structure(vox_file);
-      base = nlohmann::json::parse(read_file(dir / "svo.json"));
+      StructureRequest v = p.req;
+      v.formats = {Format::kSvo};
+      const auto te = Clock::now();
+      const auto st = encode_all(result, EncodeInput{grid, result.svo.voxels}, v);
+      store(st[0], "svo", since(te));
     }
   }
 }
@@ -360,8 +381,10 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
   for (const auto& k : order) {
     const auto& runs = groups[k];
     Scene sc = open_scene(k.first, opt.data_root);
+    // std::string("L"), not "L" + ...: GCC 12 warns -Wrestrict on operator+(const char*, string&&)
+    // (a false positive, GCC bug 105329).
     const fs::path dir = opt.out / "cache" / (slug(k.first) + "-" + sc.key + "-v" + std::to_string(kBuildCodeVersion)) /
-                         ("L" + std::to_string(k.second));
+                         (std::string("L") + std::to_string(k.second));
     std::vector<RunSpec> need;
     std::set<std::string> names;
     for (const RunSpec& r : runs) {
@@ -372,7 +395,7 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
     std::set<std::string> built;
     if (!need.empty()) {
       progress.show(n_done, "building " + k.first + " L" + std::to_string(k.second));
-      build_group(sc, k.first, k.second, need, dir, opt.data_root, threads);
+      build_group(sc, k.first, k.second, need, dir, opt.data_root, threads, k.second <= cfg.voxel_cache_max_levels, opt.force);
       ++sum.builds;
       for (const RunSpec& r : need) built.insert(cache_name(r));
     }
@@ -409,6 +432,7 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
                       {"peak_rss_bytes", meta["peak_rss_bytes"]},
                       {"peak_rss_scope", meta.value("peak_rss_scope", "process")},
                       {"threads", meta["threads"]},
+                      {"svo_nodes", meta.value("svo_nodes", nlohmann::json())},
                       {"calibration_s", calibration}};
       rec["trace"] = r.trace ? trace_record(s, r, {}, threads) : nlohmann::json();
       if (r.trace && r.trace->accuracy) {

@@ -24,6 +24,8 @@ pkgs=(
   libopenvdb-dev libboost-iostreams-dev libzstd-dev
   # Plots of the sweep report (experiments/report.py).
   python3-matplotlib
+  # The libFuzzer targets (scripts/fuzz.sh): Debian's clang and its fuzzer/sanitizer runtimes.
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${pkgs[@]}"; do
@@ -37,5 +39,6 @@ if ((${#missing[@]})); then
   $sudo_cmd env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 build_type=${SSVDAG_BUILD_TYPE:-Release}
-cmake -S "$here" -B "$here/build" -DCMAKE_BUILD_TYPE="$build_type" >/dev/null
+# SSVDAG_WERROR=ON (what .ci/run sets): any compiler warning in our sources fails the build.
+cmake -S "$here" -B "$here/build" -DCMAKE_BUILD_TYPE="$build_type" -DSSVDAG_WERROR="${SSVDAG_WERROR:-OFF}" >/dev/null
 cmake --build "$here/build" -j"$(nproc)"

@@ -4,7 +4,6 @@
 #include <string>
 #include <vector>
 
-#include "builders/reduce/symmetry.h"
 #include "common/errors.h"
 #include "structures/format_traits.h"
 #include "structures/brick_cursor.h"

@@ -19,6 +19,38 @@ ReduceOptions reduce_options_for(const StructureRequest& req, int levels) {
   return o;
 }
 
+std::vector<Structure> encode_all_consuming(Reducer::Result& r, const EncodeInput& in, const StructureRequest& req) {
+  // Graph by graph: the formats of the plain graph, then the tree, then the symmetric
+  // graph, then the SVO; results are put back in request order.
+  auto uses = [](Format f) {
+    switch (f) {
+      case Format::kSvdag:
+      case Format::kEsvdag: return 0;
+      case Format::kPointerSvo: return 1;
+      case Format::kUssvdag:
+      case Format::kSsvdag: return 2;
+      case Format::kSvo: return 3;
+    }
+    return 3;
+  };
+  std::vector<std::optional<Structure>> slots(req.formats.size());
+  for (int g = 0; g < 4; ++g) {
+    for (size_t i = 0; i < req.formats.size(); ++i) {
+      if (uses(req.formats[i]) != g) continue;
+      StructureRequest one = req;
+      one.formats = {req.formats[i]};
+      slots[i] = std::move(encode_all(r, in, one).front());
+    }
+    if (g == 0) r.plain.reset();
+    if (g == 1) r.tree.reset();
+    if (g == 2) r.sym.reset();
+    if (g == 3) r.svo_stream.reset();
+  }
+  std::vector<Structure> out;
+  for (auto& s : slots) out.push_back(std::move(*s));
+  return out;
+}
+
 std::vector<Structure> encode_all(const Reducer::Result& r, const EncodeInput& in, const StructureRequest& req) {
   std::vector<Structure> out;
   for (Format f : req.formats) {

@@ -20,5 +20,9 @@ ReduceOptions reduce_options_for(const StructureRequest& req, int levels);
 
 // One structure per requested format, in request order.
 std::vector<Structure> encode_all(const Reducer::Result& r, const EncodeInput& in, const StructureRequest& req);
+// The same, releasing each graph (and the SVO bytes) as soon as the last format that
+// needs it is encoded, so the peak holds one graph plus the structures, not every graph.
+// Leaves r's SVO counts in place.
+std::vector<Structure> encode_all_consuming(Reducer::Result& r, const EncodeInput& in, const StructureRequest& req);
 
 }  // namespace ssv

@@ -56,7 +56,7 @@ struct StructureInfo {
   int levels = 0;
   GridSpec grid;
   uint64_t voxels = 0;
-  Matching matching = Matching::kIdentity;  // symmetric formats: exact or paper
+  Matching matching = Matching::kIdentity;  // symmetric formats: exact, paper or symvox
   Ordering ordering = Ordering::kRefs;      // compact formats only
   bool compact_pointers = true;             // compact formats only
   LeafSize leaf = LeafSize::k4;             // DAG formats only

@@ -1,11 +1,14 @@
 // Mesh input: OBJ, PLY (ascii / binary), OFF, STL (ascii / binary), optionally gzip- or
-// zip-compressed, read through OpenMesh's IO layer into a TriangleSoup.
+// zip-compressed, into a TriangleSoup. PLY and OFF go through OpenMesh's IO layer; OBJ and
+// STL are parsed by builders/mesh/mesh_parse.cpp, because OpenMesh's readers of those two
+// drop degenerate faces (repeated OBJ indices, STL triangles with two equal vertices) and
+// read an ascii STL "nan" as 0.
 //
 // Design
 // ------
 // * The file is read into memory once: its bytes give the sha256 recorded in SceneInfo,
-//   and .gz / .zip inputs are unpacked in memory. OpenMesh then reads from an
-//   std::istringstream over the (unpacked) bytes via IOManager().read(stream, ext, ...).
+//   and .gz / .zip inputs are unpacked in memory (mesh_unpack.cpp). OpenMesh then reads
+//   from an std::istringstream over the (unpacked) bytes via IOManager().read(stream, ...).
 // * SoupImporter (an OpenMesh::IO::BaseImporter) receives vertices and polygons straight
 //   from the readers and fan-triangulates polygons into the soup. There is no half-edge
 //   mesh, so non-manifold faces ("complex edges"), bow-ties and duplicated faces are all
@@ -13,30 +16,15 @@
 // * OpenMesh readers report almost nothing on damaged input (most return true on
 //   truncation), so the reader adds its own checks around them; see "What OpenMesh does
 //   with damaged files" below.
-// * OpenMesh's reader modules are process-wide singletons with per-read state (the OBJ
-//   reader's path, the PLY / OFF header options), so reads are serialized by a mutex.
-//   While OpenMesh runs, its omerr()/omlog() output is captured instead of going to
-//   stderr: on failure it is appended to the error message, on success it is dropped
-//   (e.g. the OBJ reader's "Material file 'x.mtl' not found!" warning). A few messages
-//   that OpenMesh writes straight to std::cerr (PLY "Unsupported entry type", OFF "Error in
-//   file format") cannot be captured.
+// * OpenMesh's reader modules are process-wide singletons with per-read state (the PLY /
+//   OFF header options), so reads are serialized by a mutex. While OpenMesh runs, its
+//   omerr()/omlog() output is captured instead of going to stderr: on failure it is
+//   appended to the error message, on success it is dropped. A few messages that OpenMesh
+//   writes straight to std::cerr (PLY "Unsupported entry type", OFF "Error in file
+//   format") cannot be captured.
 //
 // What OpenMesh 9.0 does with damaged files (checked by reading its sources and by the
 // tests in tests/builders/mesh/mesh_read_test.cpp) and what this file adds:
-// * OBJ: two passes of std::getline + std::stringstream. A "v" line that does not parse
-//   as three floats (cut short, "nan", "inf", out of float range, garbage) is skipped
-//   silently, which shifts every later index. We count the "v" records ourselves and fail
-//   on a mismatch. Faces: indices are passed through unchecked (0, too large or too
-//   negative -> out of range; we fail). Non-numeric index tokens are skipped silently.
-//   OpenMesh removes repeated indices inside a face ("f 1 2 2 3" becomes "f 1 2 3") and
-//   drops faces left with fewer than 3 distinct vertices, so triangles with a repeated
-//   index never reach us (they are not counted as degenerate either). A missing mtllib
-//   file only prints a warning (captured and dropped here); the read goes on.
-//   Truncation: a file cut inside its last line is detected when that line is a "v"
-//   record with fewer than 3 coordinates (via the v count) or an "f" record with fewer
-//   than 3 vertex references. NOT detectable: a cut exactly at a line end (indistinguishable
-//   from a smaller mesh), a cut inside the last number of a line ("v 1 2 3.25" -> "v 1 2 3.2",
-//   "f 10 11 12" -> "f 10 11 1"), and a cut after the 3rd reference of a polygon.
 // * PLY and OFF, common: both readers loop over counts taken from the data and keep
 //   extracting from a failed stream: the ascii readers return true on a truncated file
 //   with fewer elements or with the last ones built from failed extractions, the OFF face
@@ -50,7 +38,8 @@
 // * PLY: OpenMesh's header parser stops only at an "end_header" token and checks nothing
 //   but badbit, so data ending inside the header, a non-numeric element count or version,
 //   or a property line short of tokens makes it loop forever; it also indexes an empty
-//   element list for a "property" before any "element". We check the header's shape first.
+//   element list for a "property" before any "element". We check the header's shape first,
+//   and that the element counts it announces fit the bytes after it.
 //   The binary reader itself returns false on a short read ("Unexpected end of file").
 // * OFF: OpenMesh's stream reader uses header options (N/C/ST prefixes, BINARY) parsed by
 //   a private can_u_read(istream) that IOManager's stream path never calls, and it does not
@@ -60,15 +49,6 @@
 //   uninitialized variables, so we check that the counts line parses and fits the file
 //   size first. Face colour values on a plain "OFF" file (no C prefix) are not supported
 //   by OpenMesh: they misparse, and fail as corrupt or as an index out of range.
-// * STL: OpenMesh merges vertices with identical coordinates and drops triangles with two
-//   identical vertices (so those degenerate triangles are lost). For a stream the caller must
-//   choose ascii or binary; we do: binary when the size is exactly 84 + 50 * count, ascii
-//   when the text starts with "solid", otherwise a truncated/corrupt binary STL (error).
-//   The binary reader does not notice short reads, hence the size rule; non-finite floats
-//   in binary STL are checked by us before OpenMesh's vertex merging (NaN breaks its map).
-//   ascii STL must end with an "endsolid" line (catches truncation except in the very last
-//   word); "nan"/garbage coordinates in ascii STL are read as 0 by OpenMesh (not detectable
-//   here).
 // * After any format: no triangles, non-finite coordinates, and an all-coincident vertex
 //   set (zero-extent bounding box) are errors. Degenerate triangles are not errors.
 #include <algorithm>
@@ -97,15 +77,15 @@
 #include <OpenMesh/Core/System/omstream.hh>
 #include <openssl/evp.h>
 #include <unistd.h>
-#include <zip.h>
-#include <zlib.h>
 
+#include "builders/mesh/mesh_formats.h"
 #include "builders/mesh/scene_load.h"
 #include "common/errors.h"
 
 namespace fs = std::filesystem;
 
 namespace ssv {
+using namespace mesh_detail;
 namespace {
 
 // ---------------------------------------------------------------------------------------
@@ -225,28 +205,11 @@ class SoupImporter final : public OpenMesh::IO::BaseImporter {
 // ---------------------------------------------------------------------------------------
 // Small helpers.
 
-[[noreturn]] void fail(const std::string& where, const std::string& what) {
-  throw InputError(where + ": " + what);
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-// Extension without the dot, lower case ("" if none).
-std::string ext_of(const fs::path& p) {
-  std::string e = p.extension().string();
-  if (!e.empty() && e[0] == '.') e.erase(0, 1);
-  return lower(e);
-}
 
 std::string describe_ext(const fs::path& p) {
   const std::string e = p.extension().string();
   return e.empty() ? std::string("(no file extension)") : "'" + e + "'";
 }
-
-bool known_mesh_ext(const std::string& e) { return e == "obj" || e == "ply" || e == "off" || e == "stl"; }
 
 std::string sha256_hex(const std::string& bytes) {
   unsigned char md[EVP_MAX_MD_SIZE];
@@ -287,126 +250,6 @@ std::string read_file_bytes(const fs::path& path, const std::string& where) {
   return bytes;
 }
 
-// gzip (or zlib) data -> bytes. Handles concatenated gzip members.
-std::string gunzip(const std::string& in, const std::string& where) {
-  std::string out;
-  // The gzip trailer holds the uncompressed size mod 2^32: a good first guess.
-  size_t guess = in.size() * 4;
-  if (in.size() >= 18) {
-    const auto* t = reinterpret_cast<const unsigned char*>(in.data() + in.size() - 4);
-    const size_t isize = size_t(t[0]) | size_t(t[1]) << 8 | size_t(t[2]) << 16 | size_t(t[3]) << 24;
-    if (isize >= in.size() / 2 && isize / 1100 <= in.size()) guess = isize;
-  }
-  out.resize(std::max<size_t>(guess, 1024));
-
-  z_stream zs{};
-  if (inflateInit2(&zs, 15 + 32) != Z_OK) fail(where, "zlib initialization failed");
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
-  size_t in_left = in.size();
-  size_t produced = 0;
-  bool ended = false;
-  for (;;) {
-    if (produced == out.size()) out.resize(out.size() * 2);
-    const uInt in_chunk = uInt(std::min<size_t>(in_left, 1u << 30));
-    const uInt out_chunk = uInt(std::min<size_t>(out.size() - produced, 1u << 30));
-    zs.avail_in = in_chunk;
-    zs.next_out = reinterpret_cast<Bytef*>(out.data() + produced);
-    zs.avail_out = out_chunk;
-    const int rc = inflate(&zs, Z_NO_FLUSH);
-    in_left -= in_chunk - zs.avail_in;
-    produced += out_chunk - zs.avail_out;
-    if (rc == Z_STREAM_END) {
-      ended = true;
-      if (in_left == 0) break;
-      // Another gzip member follows (gzip a b > c), or trailing junk.
-      if (in_left >= 2 && static_cast<unsigned char>(zs.next_in[0]) == 0x1f &&
-          static_cast<unsigned char>(zs.next_in[1]) == 0x8b) {
-        inflateReset(&zs);
-        ended = false;
-        continue;
-      }
-      inflateEnd(&zs);
-      fail(where, "trailing garbage after the gzip data (corrupt .gz file)");
-    }
-    if (rc == Z_OK) continue;
-    if (rc == Z_BUF_ERROR && zs.avail_out == 0) continue;  // output full: grow and retry
-    const std::string msg = zs.msg ? zs.msg : "error " + std::to_string(rc);
-    inflateEnd(&zs);
-    if (rc == Z_BUF_ERROR) fail(where, "truncated gzip data (unexpected end of the compressed stream)");
-    fail(where, "corrupt gzip data: " + msg);
-  }
-  inflateEnd(&zs);
-  if (!ended) fail(where, "truncated gzip data");
-  out.resize(produced);
-  return out;
-}
-
-// The single mesh entry of a zip archive -> (entry name, bytes).
-std::pair<std::string, std::string> unzip_single_mesh(const std::string& in, const std::string& where) {
-  zip_error_t zerr;
-  zip_error_init(&zerr);
-  zip_source_t* src = zip_source_buffer_create(in.data(), in.size(), 0, &zerr);
-  if (!src) {
-    const std::string m = zip_error_strerror(&zerr);
-    zip_error_fini(&zerr);
-    fail(where, "cannot read zip archive: " + m);
-  }
-  zip_t* za = zip_open_from_source(src, ZIP_RDONLY | ZIP_CHECKCONS, &zerr);
-  if (!za) {
-    const std::string m = zip_error_strerror(&zerr);
-    zip_error_fini(&zerr);
-    zip_source_free(src);
-    fail(where, "not a valid zip archive: " + m);
-  }
-  zip_error_fini(&zerr);
-  struct Closer {
-    zip_t* za;
-    ~Closer() { zip_discard(za); }
-  } closer{za};
-
-  const zip_int64_t n = zip_get_num_entries(za, 0);
-  std::vector<std::pair<zip_uint64_t, std::string>> meshes;
-  for (zip_int64_t i = 0; i < n; ++i) {
-    const char* name = zip_get_name(za, zip_uint64_t(i), 0);
-    if (!name) continue;
-    const std::string s = name;
-    if (s.empty() || s.back() == '/') continue;                // directory
-    if (s.rfind("__MACOSX/", 0) == 0) continue;                // macOS resource forks
-    if (fs::path(s).filename().string().rfind("._", 0) == 0) continue;
-    if (known_mesh_ext(ext_of(fs::path(s)))) meshes.emplace_back(zip_uint64_t(i), s);
-  }
-  if (meshes.empty()) fail(where, "zip archive holds no mesh entry (.obj, .ply, .off or .stl)");
-  if (meshes.size() > 1) {
-    std::string list;
-    for (const auto& m : meshes) list += (list.empty() ? "" : ", ") + m.second;
-    fail(where, "zip archive holds " + std::to_string(meshes.size()) + " mesh entries (" + list +
-                    "); expected exactly one");
-  }
-  const auto& [index, name] = meshes[0];
-  zip_stat_t st;
-  zip_stat_init(&st);
-  if (zip_stat_index(za, index, 0, &st) != 0) fail(where, "zip entry '" + name + "': " + zip_strerror(za));
-  zip_file_t* zf = zip_fopen_index(za, index, 0);
-  if (!zf) fail(where, "zip entry '" + name + "': " + zip_strerror(za));
-  std::string out;
-  if (st.valid & ZIP_STAT_SIZE) out.reserve(size_t(std::min<zip_uint64_t>(st.size, zip_uint64_t(1) << 34)));
-  char buf[1 << 16];
-  for (;;) {
-    const zip_int64_t got = zip_fread(zf, buf, sizeof buf);
-    if (got < 0) {
-      const std::string m = zip_file_strerror(zf);
-      zip_fclose(zf);
-      fail(where, "zip entry '" + name + "' is corrupt: " + m);
-    }
-    if (got == 0) break;
-    out.append(buf, size_t(got));
-  }
-  zip_fclose(zf);
-  if ((st.valid & ZIP_STAT_SIZE) && out.size() != st.size)
-    fail(where, "zip entry '" + name + "' is truncated");
-  return {name, std::move(out)};
-}
-
 // ---------------------------------------------------------------------------------------
 // Format-specific checks OpenMesh does not do (see the header comment).
 
@@ -426,74 +269,6 @@ std::vector<std::string_view> tokens(std::string_view line) {
   return t;
 }
 
-struct ObjScan {
-  uint64_t v_records = 0;
-};
-
-// Counts "v" records the way OpenMesh's OBJ reader sees them, and checks the last line
-// for a cut-off record.
-ObjScan scan_obj(const std::string& data, const std::string& where) {
-  ObjScan s;
-  const char* p = data.data();
-  const char* end = p + data.size();
-  while (p < end) {
-    const char* nl = static_cast<const char*>(std::memchr(p, '\n', size_t(end - p)));
-    const char* le = nl ? nl : end;
-    const char* q = p;
-    while (q < le && (is_blank(*q))) ++q;
-    if (q < le && *q == 'v' && (q + 1 == le || is_blank(q[1]))) ++s.v_records;
-    if (!nl && q < le) {
-      // Last line without a newline: is it a record cut short?
-      const auto t = tokens(std::string_view(q, size_t(le - q)));
-      if (!t.empty() && t[0] == "f" && t.size() < 4)
-        fail(where, "truncated OBJ file: the last line is a face record with fewer than 3 vertices");
-      if (!t.empty() && t[0] == "v" && t.size() < 4)
-        fail(where, "truncated OBJ file: the last line is a vertex record with fewer than 3 coordinates");
-    }
-    p = le + 1;
-  }
-  return s;
-}
-
-enum class StlKind { Ascii, Binary };
-
-StlKind check_stl(const std::string& data, const std::string& where) {
-  if (data.size() >= 84) {
-    uint32_t n;
-    std::memcpy(&n, data.data() + 80, 4);  // little endian on every platform we build for
-    if (84 + 50 * uint64_t(n) == data.size()) {
-      for (uint64_t t = 0; t < n; ++t) {
-        float f[12];
-        std::memcpy(f, data.data() + 84 + 50 * t, sizeof f);
-        for (int k = 3; k < 12; ++k)  // 0..2: the normal, ignored
-          if (!std::isfinite(f[k]))
-            fail(where, "non-finite vertex coordinate in triangle " + std::to_string(t + 1));
-      }
-      return StlKind::Binary;
-    }
-  }
-  size_t i = 0;
-  while (i < data.size() && std::isspace(static_cast<unsigned char>(data[i]))) ++i;
-  if (data.compare(i, 5, "solid") == 0) {
-    size_t e = data.size();
-    while (e > 0 && std::isspace(static_cast<unsigned char>(data[e - 1]))) --e;
-    size_t b = e;
-    while (b > 0 && data[b - 1] != '\n' && data[b - 1] != '\r') --b;
-    while (b < e && is_blank(data[b])) ++b;
-    if (lower(data.substr(b, 8)) != "endsolid")
-      fail(where, "truncated or corrupt ASCII STL file: it does not end with an 'endsolid' line");
-    return StlKind::Ascii;
-  }
-  if (data.size() < 84)
-    fail(where, "not an STL file: too short for binary STL (" + std::to_string(data.size()) +
-                    " bytes) and no ASCII 'solid' header");
-  uint32_t n;
-  std::memcpy(&n, data.data() + 80, 4);
-  fail(where, "truncated or corrupt binary STL file: header announces " + std::to_string(n) +
-                  " triangles (" + std::to_string(84 + 50 * uint64_t(n)) + " bytes), file has " +
-                  std::to_string(data.size()) + " bytes");
-}
-
 // PLY: OpenMesh's header parser only stops at an "end_header" token and checks nothing
 // but badbit, so any failed extraction (data ending before "end_header", a non-numeric
 // element count or format version, a property line short of tokens that makes it read on
@@ -504,12 +279,28 @@ bool all_digits(std::string_view s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-// Returns true for an ascii PLY.
+// Smallest size of a PLY scalar in binary (1 for a type OpenMesh will reject anyway).
+uint64_t ply_type_bytes(std::string_view t) {
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 1;
+}
+
+// Returns true for an ascii PLY. Also checks that the elements the header announces fit
+// the bytes after it (a property takes at least its binary size, or 2 bytes in ascii: a
+// digit and a separator), so that a header claiming 4 G vertices is an error before
+// anything is allocated for them.
 bool check_ply_header(const std::string& data, const std::string& where) {
   size_t pos = 0;
   int line_no = 0;
   bool have_element = false;
   bool ascii = false;
+  struct Element {
+    std::string name;
+    uint64_t count = 0, min_bytes = 0;
+  };
+  std::vector<Element> elements;
   while (pos < data.size()) {
     const size_t nl = data.find('\n', pos);
     if (nl == std::string::npos) break;
@@ -537,6 +328,16 @@ bool check_ply_header(const std::string& data, const std::string& where) {
     if (t.empty()) continue;
     if (t[0] == "end_header") {
       if (t.size() != 1) fail(where, bad + "text after 'end_header'");
+      uint64_t need = 0;
+      std::string announced;
+      for (const Element& e : elements) {
+        need += e.count * e.min_bytes;
+        announced += (announced.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name;
+      }
+      const uint64_t body = data.size() - pos + (ascii ? 1 : 0);  // ascii: the last value may end the file
+      if (need > body)
+        fail(where, "truncated or corrupt PLY file: the header announces " + announced + ", at least " +
+                        std::to_string(need) + " bytes, but " + std::to_string(data.size() - pos) + " follow it");
       return ascii;
     }
     if (t[0] == "comment") continue;
@@ -544,10 +345,13 @@ bool check_ply_header(const std::string& data, const std::string& where) {
       if (t.size() != 3 || !all_digits(t[2]) || t[2].size() > 10 || std::stoull(std::string(t[2])) > 0xffffffffull)
         fail(where, bad + "expected 'element <name> <count>'");
       have_element = true;
+      elements.push_back({std::string(t[1]), std::stoull(std::string(t[2])), 0});
     } else if (t[0] == "property") {
       if (!have_element) fail(where, bad + "a 'property' line comes before any 'element' line");
-      if (t.size() != (t.size() > 1 && t[1] == "list" ? 5u : 3u))
+      const bool list = t.size() > 1 && t[1] == "list";
+      if (t.size() != (list ? 5u : 3u))
         fail(where, bad + "expected 'property <type> <name>' or 'property list <count type> <type> <name>'");
+      elements.back().min_bytes += ascii ? 2 : ply_type_bytes(t[list ? 2 : 1]);
     } else {
       // OpenMesh would read this line token by token as keywords; only plain words are safe.
       for (const auto& w : t)
@@ -714,24 +518,19 @@ std::string upper(std::string s) {
   return s;
 }
 
-// Reads mesh bytes of a known format. real_file: the plain file the bytes came from, or
+// PLY or OFF bytes through OpenMesh. real_file: the plain file the bytes came from, or
 // empty for unpacked data.
-TriangleSoup read_bytes(std::string data, const std::string& ext, const fs::path& real_file,
-                        const std::string& where, uint64_t* polygons) {
+TriangleSoup read_with_openmesh(std::string data, const std::string& ext, const fs::path& real_file,
+                                const std::string& where, uint64_t* polygons) {
   TriangleSoup soup;
   const size_t nbytes = data.size();
-  ObjScan obj;
   OpenMesh::IO::Options opt;  // Default: no attributes requested
-  if (ext == "obj") obj = scan_obj(data, where);
-  // PLY and OFF: see "stream exceptions" below.
-  const bool counted = ext == "ply" || ext == "off";
   bool ascii = false;
   if (ext == "off") ascii = check_off_counts(data, where);
   if (ext == "ply") ascii = check_ply_header(data, where);
   // A final newline changes no value in a text format, and spares OpenMesh a failed getline
   // at the very end (COFF / NOFF files without one would look truncated otherwise).
-  if (counted && ascii && !data.empty() && data.back() != '\n') data.push_back('\n');
-  if (ext == "stl" && check_stl(data, where) == StlKind::Binary) opt += OpenMesh::IO::Options::Binary;
+  if (ascii && !data.empty() && data.back() != '\n') data.push_back('\n');
   const std::string off_header = ext == "off" ? data.substr(0, std::min(data.find('\n'), data.size())) : "";
 
   SoupImporter imp(soup, nbytes);
@@ -740,9 +539,8 @@ TriangleSoup read_bytes(std::string data, const std::string& ext, const fs::path
   // (a face's vertex count read as unsigned: "-3" becomes 4294967293) and keep extracting
   // from a failed stream. With failbit in the exception mask, the first failed extraction
   // (truncated or malformed data) throws out of the reader instead, so every loop is
-  // bounded by the data. Valid files do not fail an extraction in these readers. (Not for
-  // OBJ / STL: their line loops end with a failed getline on every file.)
-  if (counted) in.exceptions(std::ios::failbit | std::ios::badbit);
+  // bounded by the data. Valid files do not fail an extraction in these readers.
+  in.exceptions(std::ios::failbit | std::ios::badbit);
   bool ok = false;
   bool threw = false;
   bool stream_failed;
@@ -765,33 +563,32 @@ TriangleSoup read_bytes(std::string data, const std::string& ext, const fs::path
   }
   const std::string fmt = upper(ext);
   const std::string om = om_message.empty() ? "" : " (OpenMesh: " + om_message + ")";
-  // A skipped OBJ vertex record shifts all later indices, so report it before index errors.
-  if (ext == "obj" && obj.v_records != soup.vertices.size())
-    fail(where, std::to_string(obj.v_records - soup.vertices.size()) + " of " + std::to_string(obj.v_records) +
-                    " vertex records could not be parsed as three floats (malformed, NaN/inf, "
-                    "out of float range, or truncated file)");
-  if (imp.bad_face) {
-    // OBJ counts vertices from 1; the other formats from 0.
-    const int64_t shown = ext == "obj" ? imp.bad_index + 1 : imp.bad_index;
-    fail(where, "face " + std::to_string(imp.bad_face) + " references vertex " + std::to_string(shown) +
-                    (ext == "obj" ? " (1-based)" : " (0-based)") + " but there are " +
-                    std::to_string(soup.vertices.size()) + " vertices: index out of range");
-  }
+  if (imp.bad_face)
+    fail(where, "face " + std::to_string(imp.bad_face) + " references vertex " + std::to_string(imp.bad_index) +
+                    " (0-based) but there are " + std::to_string(soup.vertices.size()) + " vertices: index out of range");
   if (!imp.error.empty()) fail(where, imp.error);
-  if (counted && stream_failed)
+  if (stream_failed)
     fail(where, "truncated or corrupt " + fmt + " file: the data ended, or stopped parsing, before all " +
                     std::to_string(imp.expected_vertices) + " vertices and " + std::to_string(imp.expected_faces) +
                     " faces announced in the header were read" + om);
   if (!ok) fail(where, "OpenMesh could not read the " + fmt + " data: corrupt or truncated file" + om);
-  if (counted) {
-    if (imp.expected_vertices >= 0 && int64_t(soup.vertices.size()) != imp.expected_vertices)
-      fail(where, "truncated or corrupt " + fmt + " file: header announces " + std::to_string(imp.expected_vertices) +
-                      " vertices, read " + std::to_string(soup.vertices.size()) + om);
-    if (imp.expected_faces >= 0 && int64_t(imp.polygons) != imp.expected_faces)
-      fail(where, "truncated or corrupt " + fmt + " file: header announces " + std::to_string(imp.expected_faces) +
-                      " faces, read " + std::to_string(imp.polygons) + om);
-  }
+  if (imp.expected_vertices >= 0 && int64_t(soup.vertices.size()) != imp.expected_vertices)
+    fail(where, "truncated or corrupt " + fmt + " file: header announces " + std::to_string(imp.expected_vertices) +
+                    " vertices, read " + std::to_string(soup.vertices.size()) + om);
+  if (imp.expected_faces >= 0 && int64_t(imp.polygons) != imp.expected_faces)
+    fail(where, "truncated or corrupt " + fmt + " file: header announces " + std::to_string(imp.expected_faces) +
+                    " faces, read " + std::to_string(imp.polygons) + om);
+  *polygons = imp.polygons;
+  return soup;
+}
 
+// Reads mesh bytes of a known format, then checks what every format must give.
+TriangleSoup read_bytes(std::string data, const std::string& ext, const fs::path& real_file,
+                        const std::string& where, uint64_t* polygons) {
+  TriangleSoup soup = ext == "obj"   ? read_obj(data, where, polygons)
+                      : ext == "stl" ? read_stl(data, where, polygons)
+                                     : read_with_openmesh(std::move(data), ext, real_file, where, polygons);
+  const std::string fmt = upper(ext);
   if (soup.triangles.empty())
     fail(where, "no triangles in the " + fmt + " data (" + std::to_string(soup.vertices.size()) + " vertices)");
   for (size_t i = 0; i < soup.vertices.size(); ++i)
@@ -800,7 +597,6 @@ TriangleSoup read_bytes(std::string data, const std::string& ext, const fs::path
   std::array<double, 3> lo, hi;
   soup.bounds(lo, hi);
   if (lo == hi) fail(where, "all vertices are the same point (zero-extent bounding box)");
-  *polygons = imp.polygons;
   return soup;
 }
 
@@ -810,13 +606,15 @@ std::string sha256_of_bytes(const std::string& bytes) { return sha256_hex(bytes)
 
 // -----------------------------------------------------------------------------------------
 
-TriangleSoup read_mesh(const fs::path& path, SceneInfo* info) {
-  const std::string where = path.string();
-  std::string bytes = read_file_bytes(path, where);
-  const std::string sha = info ? sha256_hex(bytes) : std::string();
+namespace {
 
+// What read_mesh and read_mesh_bytes share. real_file: the plain file `bytes` are the
+// content of (OpenMesh's OFF header parsing reads it), or empty.
+TriangleSoup read_named_bytes(std::string bytes, const fs::path& path, const fs::path& real_file, SceneInfo* info) {
+  const std::string where = path.string();
+  const std::string sha = info ? sha256_hex(bytes) : std::string();
   std::string ext = ext_of(path);
-  fs::path real_file = path;
+  fs::path plain = real_file;
   std::string data_where = where;
   if (ext == "gz") {
     ext = ext_of(path.stem());
@@ -824,12 +622,12 @@ TriangleSoup read_mesh(const fs::path& path, SceneInfo* info) {
       fail(where, "unknown mesh format " + describe_ext(path.stem()) +
                       " inside .gz (expected X.obj.gz, X.ply.gz, X.off.gz or X.stl.gz)");
     bytes = gunzip(bytes, where);
-    real_file.clear();
+    plain.clear();
   } else if (ext == "zip") {
     auto [entry, data] = unzip_single_mesh(bytes, where);
     ext = ext_of(fs::path(entry));
     bytes = std::move(data);
-    real_file.clear();
+    plain.clear();
     data_where = where + ": entry '" + entry + "'";
   } else if (!known_mesh_ext(ext)) {
     fail(where, "unknown mesh format " + describe_ext(path) +
@@ -837,7 +635,7 @@ TriangleSoup read_mesh(const fs::path& path, SceneInfo* info) {
   }
 
   uint64_t polygons = 0;
-  TriangleSoup soup = read_bytes(std::move(bytes), ext, real_file, data_where, &polygons);
+  TriangleSoup soup = read_bytes(std::move(bytes), ext, plain, data_where, &polygons);
   if (info) {
     std::error_code ec;
     fs::path abs = fs::weakly_canonical(fs::absolute(path), ec);
@@ -850,6 +648,16 @@ TriangleSoup read_mesh(const fs::path& path, SceneInfo* info) {
     info->degenerate = soup.degenerate_count();
   }
   return soup;
+}
+
+}  // namespace
+
+TriangleSoup read_mesh(const fs::path& path, SceneInfo* info) {
+  return read_named_bytes(read_file_bytes(path, path.string()), path, path, info);
+}
+
+TriangleSoup read_mesh_bytes(std::string bytes, const std::string& name, SceneInfo* info) {
+  return read_named_bytes(std::move(bytes), fs::path(name), {}, info);
 }
 
 TriangleSoup load_scene(const std::string& spec, const fs::path& data_root, SceneInfo* info) {

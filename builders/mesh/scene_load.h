@@ -14,6 +14,9 @@ namespace ssv {
 // unreadable, unknown format, truncated or corrupt, no triangles, non-finite coordinates,
 // face indices out of range.
 TriangleSoup read_mesh(const std::filesystem::path& path, SceneInfo* info = nullptr);
+// The same for bytes already in memory, read as the content of a file called `name` (its
+// extension picks the format, .gz and .zip included). The fuzz targets' entry point.
+TriangleSoup read_mesh_bytes(std::string bytes, const std::string& name, SceneInfo* info = nullptr);
 
 // Names of the built-in procedural scenes, without the "proc:" prefix.
 std::vector<std::string> procedural_scene_names();

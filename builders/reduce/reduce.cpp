@@ -601,9 +601,14 @@ Reducer::Result Reducer::finish() {
     s.levels_ = std::make_shared<const ByteLevels>(std::move(svo_->bytes_).finish());
     r.svo_stream = std::move(s);
   }
+  // Each builder's hash tables go as soon as its graph is taken: at 256K^3 they are
+  // gigabytes that the encoders no longer need.
   if (plain_) r.plain = take(*plain_, Matching::kIdentity);
+  plain_.reset();
   if (tree_) r.tree = take(*tree_, Matching::kIdentity);
+  tree_.reset();
   if (sym_) r.sym = take(*sym_, opt_.sym_matching);
+  sym_.reset();
   return r;
 }
 

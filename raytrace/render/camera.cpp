@@ -43,7 +43,7 @@ std::array<double, 3> world(const GridSpec& g, const std::array<double, 3>& u) {
 std::vector<std::string> view_names(const std::string& scene, const std::string& views_json) {
   const auto doc = views_doc(views_json);
   std::vector<std::string> names;
-  for (const std::string key : {scene, std::string("*")})
+  for (const std::string& key : {scene, std::string("*")})
     if (doc.contains(key))
       for (auto& [k, v] : doc[key].items()) names.push_back(k);
   return names;
@@ -51,7 +51,7 @@ std::vector<std::string> view_names(const std::string& scene, const std::string&
 
 View named_view(const std::string& scene, const std::string& name, const std::string& views_json) {
   const auto doc = views_doc(views_json);
-  for (const std::string key : {scene, std::string("*")}) {
+  for (const std::string& key : {scene, std::string("*")}) {
     if (!doc.contains(key) || !doc[key].contains(name)) continue;
     const auto& j = doc[key][name];
     View v;

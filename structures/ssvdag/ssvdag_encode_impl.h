@@ -30,8 +30,16 @@ inline std::vector<uint32_t> frequency_order(const DagLevel& lv, const std::vect
   return order;
 }
 
+// The layout's field ranges. The encoders use the real ones; tests inject small ones to
+// reach the over-range LimitError and the long-pointer arithmetic with tiny structures.
+struct CompactLimits {
+  uint64_t short_offsets = SSVDAG_SHORT_OFFSET_LIMIT;  // offsets a 16-bit pointer reaches
+  uint64_t level_words = SSVDAG_LONG_OFFSET_LIMIT;     // level-words a level may hold
+};
+
 template <class DagT>
-Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const EncodeOptions& opt, Format format) {
+Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const EncodeOptions& opt, Format format,
+                                const CompactLimits& limits = {}) {
   const bool tags = format == Format::kSsvdag;
   const char* fname = format_name(format);
   const int L = dag.levels();
@@ -54,7 +62,7 @@ Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const En
     level_words[size_t(leaf)] = k;
   }
   auto pointer_halves = [&](uint64_t child_offset) -> uint64_t {
-    return opt.compact_pointers && child_offset < SSVDAG_SHORT_OFFSET_LIMIT ? 1 : 2;
+    return opt.compact_pointers && child_offset < limits.short_offsets ? 1 : 2;
   };
   for (int l = leaf - 1; l >= 0; --l) {
     const DagLevel& lv = dag.level(l);
@@ -72,9 +80,10 @@ Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const En
     level_words[size_t(l)] = k;
   }
   for (int l = 0; l < n; ++l)
-    if (level_words[size_t(l)] > SSVDAG_LONG_OFFSET_LIMIT)
+    if (level_words[size_t(l)] > limits.level_words)
       throw LimitError(std::string(fname) + ": level " + std::to_string(l) + " has " +
-                       std::to_string(level_words[size_t(l)]) + " level-words, over the 2^30 pointer range");
+                       std::to_string(level_words[size_t(l)]) + " level-words, over the pointer range (" +
+                       std::to_string(limits.level_words) + " level-words: 2^30 in the layout)");
   // Half-word starts of each level; a 4^3 leaf level on an 8-byte boundary.
   std::vector<uint64_t> start(static_cast<size_t>(n));
   uint64_t h = 2 * (2 + uint64_t(n));

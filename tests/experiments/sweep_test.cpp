@@ -133,6 +133,33 @@ TEST_F(Sweep, ResumesAndRerunsWithoutBuilding) {
   EXPECT_EQ(run_sweep(c, options()).executed, some.extension() == ".json" ? 1u : 0u);
 }
 
+// --force rebuilds from the mesh: neither cached structures nor the cached voxelization
+// are reused; a new matching added later reuses the voxelization.
+TEST_F(Sweep, ForceRevoxelizesAndNewOptionsReuseTheVoxels) {
+  auto cfg_json = nlohmann::json::parse(R"({"name": "t", "datasets": ["proc:plant"], "levels": [5],
+                                           "structures": ["svdag", "ussvdag"], "axes": {"matching": ["exact"]}})");
+  auto from_cache = [&](const char* structure) {
+    size_t n = 0, cached = 0;
+    for (auto& e : fs::directory_iterator(dir_ / "records")) {
+      const auto r = nlohmann::json::parse(std::ifstream(e.path()));
+      if (r["config"]["structure"] != structure) continue;
+      ++n;
+      cached += r["build"]["voxelization_from_cache"].get<bool>();
+    }
+    EXPECT_GT(n, 0u);
+    return cached;
+  };
+  run_sweep(parse_sweep_config(cfg_json, "t"), options());
+  EXPECT_EQ(from_cache("svdag"), 0u);
+  SweepOptions force = options();
+  force.force = true;
+  EXPECT_EQ(run_sweep(parse_sweep_config(cfg_json, "t"), force).builds, 1u);
+  EXPECT_EQ(from_cache("svdag"), 0u) << "--force must voxelize again";
+  cfg_json["axes"]["matching"] = {"exact", "symvox"};
+  EXPECT_EQ(run_sweep(parse_sweep_config(cfg_json, "t"), options()).executed, 1u);
+  EXPECT_EQ(from_cache("ussvdag"), 1u) << "the symvox run reuses the cached voxels";
+}
+
 TEST(SweepShards, TakeWholeGroupsBalancedByCost) {
   nlohmann::json j = small_config();
   j["datasets"] = {"proc:plant", "proc:atrium", "proc:statue"};

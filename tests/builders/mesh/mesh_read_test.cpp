@@ -332,7 +332,7 @@ TEST(MeshRead, AsciiStl) {
   SceneInfo info;
   const TriangleSoup s = ssv::read_mesh(write_file(dir / "a.stl", ascii_stl(kStlTris)), &info);
   EXPECT_EQ(s.triangle_count(), 3u);
-  EXPECT_EQ(s.vertices.size(), 5u);  // OpenMesh merges identical positions
+  EXPECT_EQ(s.vertices.size(), 9u);  // three per triangle, as stored (no merging)
   EXPECT_EQ(info.polygons, 3u);
   EXPECT_EQ(positions(s), positions(ssv::read_mesh(write_file(dir / "b.stl", binary_stl(kStlTris)))));
 }
@@ -402,7 +402,7 @@ TEST(MeshRead, NonManifoldInputKeepsEveryTriangle) {
   EXPECT_EQ(ssv::read_mesh(write_file(dir / "nm.ply", ply)).triangles, want);
   EXPECT_EQ(ssv::read_mesh(write_file(dir / "nm.off", "OFF\n10 8 0\n" + body + fbody)).triangles, want);
 
-  // STL: OpenMesh merges vertices by position, so compare positions.
+  // STL stores positions per triangle, so compare positions.
   std::vector<std::array<Vec, 3>> tris;
   for (const Tri& t : want) tris.push_back({obj.vertices[t[0]], obj.vertices[t[1]], obj.vertices[t[2]]});
   EXPECT_EQ(positions(ssv::read_mesh(write_file(dir / "nm.stl", binary_stl(tris)))), positions(obj));
@@ -559,7 +559,7 @@ TEST(MeshReadErrors, ObjCutInTheMiddleOfALine) {
   expect_input_error(write_file(dir / "cut_f.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\nf 3 2"), "truncated");
   expect_input_error(write_file(dir / "cut_v.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\nv 1 2"), "truncated");
   // A malformed vertex record anywhere would shift all later indices.
-  expect_input_error(write_file(dir / "bad_v.obj", "v 0 0 0\nv 1 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\n"), "vertex records");
+  expect_input_error(write_file(dir / "bad_v.obj", "v 0 0 0\nv 1 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\n"), "line 2: vertex record");
 }
 
 TEST(MeshReadErrors, NoTriangles) {
@@ -586,7 +586,7 @@ TEST(MeshReadErrors, NonFiniteCoordinates) {
     expect_input_error(write_file(dir / "nonfinite.ply", ply), "non-finite");
     expect_input_error(write_file(dir / "nonfinite.stl", binary_stl({{{{0, 0, 0}, {1, 0, 0}, {1, bad, 0}}}})), "non-finite");
   }
-  // OBJ: OpenMesh cannot parse "nan"/"inf" (or floats out of range) and skips the record.
+  // OBJ: "nan", "inf" and floats out of range are errors naming the line.
   expect_input_error(write_file(dir / "nan.obj", "v 0 0 0\nv nan 0 0\nv 1 1 0\nf 1 2 3\n"), "NaN/inf");
   expect_input_error(write_file(dir / "inf.obj", "v 0 0 0\nv 1e39 0 0\nv 1 1 0\nf 1 2 3\n"), "NaN/inf");
 }
