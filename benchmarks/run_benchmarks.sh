@@ -7,7 +7,22 @@
 #   SSVDAG_BENCH_EXE         the executable (default: build/ssvdag_bench)
 #   SSVDAG_BENCH_MAX_LEVELS  deepest level benchmarked (default 9)
 #   SSVDAG_BENCH_MIN_TIME    seconds per benchmark for every family (default: per family)
+#   SSVDAG_BENCH_BASELINE    a previous ssvdag_bench.json to compare with: after the run,
+#                            Google Benchmark's own compare.py (Debian: libbenchmark-tools,
+#                            /usr/share/benchmark/compare.py; needs python3-scipy) prints the
+#                            time and CPU change of every benchmark and, with repetitions, a
+#                            Mann-Whitney U test per benchmark (p < 0.05: a real difference).
+#                            Also written to <out_dir>/compare.txt. Without a
+#                            --benchmark_repetitions flag the run then repeats each benchmark
+#                            9 times (compare.py's minimum for a meaningful U test); give the
+#                            baseline the same repetitions.
 # Extra benchmark flags can be passed after the out_dir, e.g. --benchmark_filter=BM_Reduce.
+# Build Release (scripts/setup.sh's default): the report shows only benchmark JSON of a
+# Release build of the same revision as its records.
+#
+# Example, a change against the last committed revision, reductions only:
+#   SSVDAG_BENCH_EXE=old/build/ssvdag_bench benchmarks/run_benchmarks.sh /tmp/before --benchmark_filter=BM_Reduce --benchmark_repetitions=9
+#   SSVDAG_BENCH_BASELINE=/tmp/before/ssvdag_bench.json benchmarks/run_benchmarks.sh /tmp/after --benchmark_filter=BM_Reduce
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -20,6 +35,17 @@ if [[ ! -x "$exe" ]]; then
 fi
 mkdir -p "$out_dir"
 json="$out_dir/ssvdag_bench.json"
+
+baseline="${SSVDAG_BENCH_BASELINE:-}"
+compare_py=/usr/share/benchmark/compare.py
+if [[ -n "$baseline" ]]; then
+  [[ -f "$baseline" ]] || { echo "run_benchmarks.sh: SSVDAG_BENCH_BASELINE=$baseline not found" >&2; exit 2; }
+  [[ -f "$compare_py" ]] || {
+    echo "run_benchmarks.sh: $compare_py not found; install it with: apt-get install libbenchmark-tools python3-scipy" >&2
+    exit 2
+  }
+  [[ " $* " == *" --benchmark_repetitions="* ]] || set -- "$@" --benchmark_repetitions=9
+fi
 
 "$exe" --benchmark_format=json --benchmark_out="$json" --benchmark_out_format=json "$@" >/dev/null
 
@@ -69,3 +95,12 @@ if errors:
 print(f"\n{len(rows)} benchmarks -> {path}")
 sys.exit(1 if errors else 0)
 PY
+
+if [[ -n "$baseline" ]]; then
+  # Debian's interpreter has python3-scipy (compare.py's U test); a python3 earlier on PATH may not.
+  py=python3
+  [[ -x /usr/bin/python3 ]] && py=/usr/bin/python3
+  echo
+  echo "compare.py: $baseline (baseline) -> $json"
+  "$py" "$compare_py" --no-color benchmarks "$baseline" "$json" | tee "$out_dir/compare.txt"
+fi

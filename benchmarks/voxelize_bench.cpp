@@ -109,6 +109,13 @@ void BM_Calibration(benchmark::State& state) {
 const bool registered = [] {
   benchmark::AddCustomContext("git_revision", git_revision());
   benchmark::AddCustomContext("ssvdag_version", project_version());
+  // How ssvdag itself was compiled (library_build_type is the benchmark library's): the
+  // report shows benchmark figures of optimised builds only.
+#if defined(NDEBUG) && defined(__OPTIMIZE__)
+  benchmark::AddCustomContext("ssvdag_build", "release");
+#else
+  benchmark::AddCustomContext("ssvdag_build", "debug");
+#endif
   benchmark::AddCustomContext("bench_levels",
                               std::to_string(kMinBenchLevels) + ".." + std::to_string(max_bench_levels()));
   std::string scenes;

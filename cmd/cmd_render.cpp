@@ -17,6 +17,15 @@
 #include "structures/structure_file.h"
 
 namespace ssv::cmd {
+namespace {
+
+std::string lit_text(const RenderOutput& r) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f %%", 100 * lit_fraction(r));
+  return b;
+}
+
+}  // namespace
 
 Action add_render(CLI::App& app) {
   auto* sub = app.add_subcommand("render", "Ray-trace a structure file to a PNG (GL compute or C++ reference)");
@@ -31,7 +40,7 @@ Action add_render(CLI::App& app) {
       ->check(CLI::IsMember({"gl", "cpu"}));
   sub->add_option("--width", o->width, "Image width")->check(CLI::Range(1, 16384));
   sub->add_option("--height", o->height, "Image height")->check(CLI::Range(1, 16384));
-  sub->add_option("--camera", o->camera, "Named view (overview, front, top, closeup, and per-scene ones)");
+  sub->add_option("--camera", o->camera, "Named view (overview, front, top, closeup, and per-scene ones such as center)");
   sub->add_option("--orbit", o->orbit, "yaw,pitch,distance: orbit view in degrees and root-cube sides (overrides --camera)");
   sub->add_option("--views", o->views, "JSON file of named views (default: the built-in ones)");
   sub->add_option("--frames", o->frames, "Frames to render; timings are their median")->check(CLI::Range(1, 100000));
@@ -87,15 +96,20 @@ Action add_render(CLI::App& app) {
                         {"shadow_rays", r.shadow_rays},
                         {"rays_per_second", med > 0 ? double(rays) / med : 0.0},
                         {"hit_pixels", r.hit_pixels},
+                        {"lit_pixels", r.lit_pixels},
+                        {"hit_fraction", hit_fraction(r)},
+                        {"lit_fraction", req.shadows ? nlohmann::json(lit_fraction(r)) : nlohmann::json()},
                         {"hit_voxel_hash", hash},
                         {"max_iterations", r.max_iterations},
                         {"image", o->out}};
     if (o->json)
       std::printf("%s\n", j.dump().c_str());
     else
-      std::printf("%s %s %dx%d: %.2f ms/frame (%.1f fps), %.2f Mrays/s, %llu hit pixels -> %s\n", r.backend.c_str(),
+      std::printf("%s %s %dx%d: %.2f ms/frame (%.1f fps), %.2f Mrays/s, %.1f %% hit, %s lit -> %s\n", r.backend.c_str(),
                   format_name(i.format), req.width, req.height, med * 1e3, med > 0 ? 1 / med : 0.0,
-                  med > 0 ? double(rays) / med / 1e6 : 0.0, (unsigned long long)r.hit_pixels, o->out.c_str());
+                  med > 0 ? double(rays) / med / 1e6 : 0.0, 100 * hit_fraction(r),
+                  req.shadows ? lit_text(r).c_str() : "-",
+                  o->out.c_str());
     return int(kOk);
   };
 }

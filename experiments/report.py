@@ -27,7 +27,9 @@ import sys
 from collections import OrderedDict, defaultdict
 
 from report_records import *  # noqa: F401,F403  (records, helpers, paper tables)
-from report_tables import headline, index, paper_cells, plain, table1, table2, variants, write_tables
+from report_tables import headline, index, paper_cells, plain, provenance, table1, table2, variants, write_tables
+import report_bench
+from report_stats import HAVE_SCIPY, interval_text, median_ci, paired, paired_ratio, significance_text
 
 
 
@@ -49,6 +51,11 @@ class Report:
 
     def add(self, *lines):
         self.md.extend(lines)
+
+    def prov(self, runs):
+        """The line under a table that names the revisions and machines of its records."""
+        rev, mach = provenance(runs)
+        self.add(f"Records: revision {rev}; machine {mach}.", "")
 
     def note_missing(self, what):
         if what not in self.missing:
@@ -188,9 +195,14 @@ class Report:
                 thr = voxels / r0.total if voxels and r0.total else None
                 cal = median_or_none([r.calibration for r in rs])
                 norm = thr * cal if thr and cal else None
+                raw = get(r0.rec, "build", "timings_raw_s", "total")
+                _, lo, hi = median_ci(raw) if isinstance(raw, list) else (None, None, None)
+                n_timed = len(raw) if isinstance(raw, list) else None
                 row = OrderedDict(scene=scene, resolution=res, voxels=voxels, structures=structs,
                                   machine=r0.machine.get("hostname"),
                                   timings_s={p: r0.timings.get(p) for p in phases + ["total"]},
+                                  total_ci95_s=[lo, hi] if lo is not None else None, timed_builds=n_timed,
+                                  warmup=get(r0.rec, "build", "repeats", "warmup"),
                                   peak_rss_bytes=r0.peak_rss, threads=r0.threads,
                                   throughput_voxels_per_s=thr, calibration_s=cal,
                                   total_over_calibration=(r0.total / cal if cal else None),
@@ -198,25 +210,31 @@ class Report:
                                   voxelization_from_cache=r0.vox_from_cache,
                                   cached_records=sum(r.cached for r in rs), records=len(rs))
                 out.append(row)
-                cells = [scene, res_label(res), fmega(voxels), ", ".join(structs)]
+                cells = [scene, res_label(res), N(voxels / 1e6 if voxels else None), ", ".join(structs)]
                 if multi_machine:
                     cells.append(row["machine"] or "-")
                 if has_vc:
                     cells.append({True: "yes", False: "no", None: "-"}[r0.vox_from_cache])
-                cells += [ffix(r0.timings.get(p), 2) for p in phases]
-                cells += [ffix(r0.total, 2), fsig(r0.peak_rss / MIB, 3) if r0.peak_rss else "-",
-                          fint(r0.threads), fmega(thr)]
+                cells += [N(r0.timings.get(p)) for p in phases]
+                cells += [N(r0.total), NI(lo, hi), fint(n_timed),
+                          N(r0.peak_rss / MIB if r0.peak_rss else None), fint(r0.threads), N(thr / 1e6 if thr else None)]
                 if has_cal:
-                    cells += [ffix(cal, 3), ffix(row["total_over_calibration"], 1), fmega(norm)]
+                    cells += [ffix(cal, 3), ffix(row["total_over_calibration"], 1), N(norm / 1e6 if norm else None)]
                 rows.append(cells)
         hdr = ["scene", "res", "voxels (M)", "structures"] + (["machine"] if multi_machine else []) + \
               (["voxels from cache"] if has_vc else [])
-        hdr += [f"{p} s" for p in phases] + ["total s", "peak RSS MiB", "threads", "Mvoxels/s"]
+        hdr += [f"{p} s" for p in phases] + ["total s", "total s 95% CI", "timed builds", "peak RSS MiB", "threads",
+                                               "Mvoxels/s"]
         if has_cal:
             hdr += ["calibration s", "total / calibration", "Mvoxels per calibration"]
         align = "llrl" + "l" * (multi_machine + has_vc) + "r" * (len(hdr) - 4 - multi_machine - has_vc)
         self.add(md_table(hdr, rows, align), "")
-        self.add("One row per distinct set of build timings (records that share one cached build are one row; "
+        self.prov(with_t)
+        self.add("Times are the medians of the timed builds (`build.timings_s`; sweep `repeats`: each (scene, "
+                 "level) group is built again after a warm-up where a build takes under 10 s); the 95 % CI of the "
+                 "total is a bootstrap interval of the median over the raw repeats (`build.timings_raw_s`), `-` "
+                 "below 3 repeats" + ("" if HAVE_SCIPY else " or without scipy (python3-scipy)") + ". "
+                 "One row per distinct set of build timings (records that share one cached build are one row; "
                  "where each structure's encoding is timed on its own, each structure is a row). `voxelize` is "
                  "the wall time not spent in the reduction (the two run as a pipeline)"
                  + ("; where the voxels came from the cache, `voxelize` is the time to decode them and the total "
@@ -314,6 +332,7 @@ class Report:
         if rows:
             self.add("### Reference storage of the same voxels", "")
             self.add(md_table(["scene", "res", "storage", "bits/voxel", "MiB"], rows, "lllrr"), "")
+            self.prov([r for r in self.runs if r.reference])
             self.add("MiB = bits/voxel x voxels / 8 / 2^20.", "")
         self.summary["reference_storage"] = out
 
@@ -327,7 +346,7 @@ class Report:
                 self.note_missing(f"SVDAG baseline for {scene} {res_label(res)} (no memory ratios there)")
                 continue
             row = OrderedDict(scene=scene, resolution=res, svdag_mib=base.mib)
-            cells = [scene, res_label(res), fsig(base.mib, 3)]
+            cells = [scene, res_label(res), N(base.mib)]
             for s in ("esvdag", "ussvdag", "ssvdag"):
                 r = sr.get((scene, res, s))
                 q = ratio(r.bytes, base.bytes) if r is not None else None
@@ -356,6 +375,7 @@ class Report:
         if rows:
             self.add(md_table(["scene", "res", "SVDAG MiB", "ESVDAG/SVDAG", "**USSVDAG/SVDAG**",
                                "**SSVDAG/SVDAG**", "symmetric nodes/SVDAG nodes"], rows, "llrrrrr"), "")
+            self.prov(list(sr.values()))
             self.add("Ratios of node-data bytes, same scene and resolution.", "")
         else:
             self.add("No scene has an SVDAG record to compare with.", "")
@@ -426,11 +446,12 @@ class Report:
             onoff = {True: "on", False: "off", None: "-"}
             rows.append([r.scene, res_label(r.res), PAPER_NAME.get(r.structure, r.structure), row["layout"],
                          "on" if row["symmetry"] else "off", r.matching, onoff[r.compaction], r.ordering or "-",
-                         f"{r.leaf}^3" if r.leaf else "-", fint(r.nodes), fint(r.bytes), fsig(r.bpv, 3), ffix(row["bytes_over_svdag"], 3),
+                         f"{r.leaf}^3" if r.leaf else "-", fint(r.nodes), fint(r.bytes), N(r.bpv), ffix(row["bytes_over_svdag"], 3),
                          ffix(row["nodes_over_svdag"], 3)])
         self.add(md_table(["scene", "res", "structure", "layout", "symmetry", "matching", "pointer compaction",
                            "ordering", "leaves", "nodes", "bytes", "bits/voxel", "bytes/SVDAG", "nodes/SVDAG"],
                           rows, "lllllllllrrrrr"), "")
+        self.prov(dag)
         self.add("Leaves: 2^3 = one 32-bit word per 2^3 grid, 4^3 = 64-bit 4^3 bricks (the paper: SVDAG and "
                  "USSVDAG 2^3, ESVDAG and SSVDAG 4^3; records without `leaf_size` are 4^3).", "")
         self.summary["ablation"] = out
@@ -503,6 +524,7 @@ class Report:
         hdr = ["factor"] + [f"{sc} {res_label(res)}" for sc, res in keys]
         rows = [[name] + [ffix(vals.get(k), 3) for k in keys] for name, vals in present]
         self.add(md_table(hdr, rows), "")
+        self.prov(list(variants.values()))
         self.summary["ablation_factors"] = [OrderedDict(factor=n, values=[OrderedDict(scene=k[0], resolution=k[1], ratio=q)
                                                                          for k, q in vals.items()])
                                             for n, vals in present]
@@ -537,40 +559,71 @@ class Report:
             base = pick(by_s["svdag"]) if by_s.get("svdag") else None
             bt = base.frame_seconds() if base else None
             pscene = self.paper_scene(k[0])
+            ratios = {}
             for r in rs:
-                q = ratio(r.frame_seconds(), bt)
+                q, lo, hi, sig, is_paired = ratios[id(r)] = self.time_ratio(r, base)
+                _, flo, fhi = median_ci(get(r.trace, "frame_seconds"))
                 row = OrderedDict(scene=k[0], resolution=k[1], camera=k[2], backend=k[3], image=k[4],
                                   shadows=k[5], device=get(r.trace, "device"), structure=r.structure,
-                                  options=r.label(), median_frame_seconds=r.frame_seconds(), fps=r.fps(),
-                                  rays_per_second=num(get(r.trace, "rays_per_second")), time_over_svdag=q)
+                                  options=r.label(), median_frame_seconds=r.frame_seconds(),
+                                  frame_seconds_ci95=[flo, fhi] if flo is not None else None, fps=r.fps(),
+                                  rays_per_second=num(get(r.trace, "rays_per_second")), time_over_svdag=q,
+                                  time_over_svdag_ci95=[lo, hi] if lo is not None else None,
+                                  time_over_svdag_significant=sig, paired_with_svdag=is_paired)
                 pf = self.paper_fps_for(pscene, k[1], k[2], r.structure) if pscene else None
                 if pf is not None:
                     row["paper_fps"] = pf
                 out.append(row)
                 cells = [k[0], res_label(k[1]), k[2], k[3], get(r.trace, "device") or "-", k[4],
-                         {True: "yes", False: "no", None: "-"}[k[5]], r.label(), fms(r.frame_seconds()),
-                         fsig(r.fps(), 3), fmega(row["rays_per_second"]), ffix(q, 3)]
+                         {True: "yes", False: "no", None: "-"}[k[5]], r.label(), N(r.frame_seconds() * 1e3),
+                         NI(flo * 1e3, fhi * 1e3) if flo is not None else "-", N(r.fps()),
+                         N(row["rays_per_second"] / 1e6 if row["rays_per_second"] else None), ffix(q, 3),
+                         interval_text(lo, hi, lambda x: f"{x:.3f}"), significance_text(sig)]
                 if pscene_any:
-                    cells.append(fsig(pf, 3))
+                    cells.append(N(pf))
                 rows.append(cells)
             defaults = {s: pick(v) for s, v in by_s.items()}
             pc = [k[0], res_label(k[1]), k[2], k[3], k[4]]
             for s in ("svdag", "ussvdag", "ssvdag"):
-                pc.append(fsig(defaults[s].fps(), 3) if s in defaults else "-")
+                pc.append(N(defaults[s].fps()) if s in defaults else "-")
             for s in ("ussvdag", "ssvdag", "esvdag", "psvo"):
-                pc.append(ffix(ratio(defaults[s].frame_seconds(), bt), 3) if s in defaults and bt else "-")
+                q, lo, hi, sig, _ = ratios[id(defaults[s])] if s in defaults else (None,) * 5
+                pc.append(ffix(q, 3) + (" n.s." if sig is False else "") if q is not None else "-")
             piv_rows.append(pc)
-        hdr = ["scene", "res", "camera", "backend", "device", "image", "shadows", "structure", "frame ms", "fps",
-               "Mrays/s", "time/SVDAG"] + (["paper fps"] if pscene_any else [])
+        hdr = ["scene", "res", "camera", "backend", "device", "image", "shadows", "structure", "frame ms",
+               "frame ms 95% CI", "fps", "Mrays/s", "time/SVDAG", "time/SVDAG 95% CI", "significant"] + \
+            (["paper fps"] if pscene_any else [])
         self.add(md_table(hdr, rows, "llllllll" + "r" * (len(hdr) - 8)), "")
-        self.add("time/SVDAG: median frame time over the SVDAG's, same scene, resolution, camera, backend and "
-                 "image (> 1: slower than SVDAG). Rays/s count primary and shadow rays as the tracer reports.", "")
+        self.prov(tr)
+        self.add("frame ms: the median of the timed frames (after a warm-up frame), with a 95 % bootstrap interval "
+                 "of the median over the raw frames (`trace.frame_seconds`). time/SVDAG: frame time over the "
+                 "SVDAG's (2^3 leaves), same scene, resolution, camera, backend and image (> 1: slower than SVDAG). "
+                 "Where the two were traced interleaved (`trace.interleaved`: one frame of each structure per round, "
+                 "on the same rays), it is the median of the per-round ratios with a 95 % bootstrap interval; an "
+                 "interval that contains 1 is not significant (n.s.). Without interleaved frames (older records) it "
+                 "is the ratio of the medians, with no interval. Rays/s count primary and shadow rays as the tracer "
+                 "reports." + ("" if HAVE_SCIPY else " (No intervals: numpy/scipy are not installed.)"), "")
         self.add("Per camera and backend (default options):", "")
         self.add(md_table(["scene", "res", "camera", "backend", "image", "SVDAG fps", "USSVDAG fps", "SSVDAG fps",
                            "**USSVDAG/SVDAG time**", "**SSVDAG/SVDAG time**", "ESVDAG/SVDAG time",
                            "PSVO/SVDAG time"], piv_rows, "lllll" + "r" * 7), "")
+        self.add("Ratios marked n.s. are not significant (their 95 % interval contains 1).", "")
         self.summary["trace"] = out
         self.paper_fps()
+
+    @staticmethod
+    def time_ratio(r, base):
+        """(frame time of r over base's, CI low, CI high, significant, paired): paired from
+        interleaved frames where the records were traced so, else the ratio of the medians."""
+        if base is None or not base.frame_seconds():
+            return None, None, None, None, False
+        if r is base:
+            return 1.0, None, None, None, False
+        if paired(r.trace, r.run_id, base.trace, base.run_id):
+            p = paired_ratio(get(r.trace, "frame_seconds"), get(base.trace, "frame_seconds"))
+            if p:
+                return p + (True,)
+        return ratio(r.frame_seconds(), base.frame_seconds()), None, None, None, False
 
     def paper_fps_for(self, pscene, res, camera, struct):
         for r in self.paper.fps:
@@ -591,8 +644,8 @@ class Report:
         for (sc, res, view, image, gpu), f in views.items():
             tu = ratio(f.get("svdag"), f.get("ussvdag"))
             ts = ratio(f.get("svdag"), f.get("ssvdag"))
-            rows.append([sc, res, view, image, gpu, fsig(f.get("svdag"), 3), fsig(f.get("ussvdag"), 3),
-                         fsig(f.get("ssvdag"), 3), ffix(tu, 3), ffix(ts, 3)])
+            rows.append([sc, res, view, image, gpu, N(f.get("svdag")), N(f.get("ussvdag")),
+                         N(f.get("ssvdag")), ffix(tu, 3), ffix(ts, 3)])
             out.append(OrderedDict(scene=sc, resolution=res, view=view, image=image, gpu=gpu, fps=f,
                                    ussvdag_over_svdag_time=tu, ssvdag_over_svdag_time=ts))
         self.add(md_table(["scene", "res", "view", "image", "GPU", "SVDAG fps", "USSVDAG fps", "SSVDAG fps",
@@ -644,12 +697,13 @@ class Report:
             out.append(row)
             rows.append([r.scene, res_label(r.res), r.label(), r.camera() or "-", fint(row["pixels"]),
                          ffix(agree, 4)] +
-                        [fsig(row[f"depth_error_voxels_{s}"], 3) for s in ("mean", "p99", "max")] +
-                        [fsig(row[f"depth_error_diagonal_{s}"], 3) for s in ("mean", "p99", "max")] +
-                        [fms(row["trace_seconds"]), fms(row["mesh_seconds"]), ffix(row["voxel_over_mesh_time"], 2)])
+                        [N(row[f"depth_error_voxels_{s}"]) for s in ("mean", "p99", "max")] +
+                        [N(row[f"depth_error_diagonal_{s}"]) for s in ("mean", "p99", "max")] +
+                        [N(ms(row["trace_seconds"])), N(ms(row["mesh_seconds"])), ffix(row["voxel_over_mesh_time"], 2)])
         self.add(md_table(["scene", "res", "structure", "camera", "pixels", "hit agreement", "err mean vox",
                            "err p99 vox", "err max vox", "err mean diag", "err p99 diag", "err max diag",
                            "voxel trace ms", "mesh trace ms", "voxel/mesh time"], rows, "llll" + "r" * 11), "")
+        self.prov(acc)
         self.add("Depth error: abs(t_voxel - t_mesh) along the ray against the exact mesh, in voxels and in units "
                  "of the mesh bounding-box diagonal; hit agreement: share of pixels where both hit or both miss.",
                  "")
@@ -660,47 +714,7 @@ class Report:
 
     # ------------------------------------------------------------------ bench
     def bench(self, path, explicit):
-        self.add("## Google Benchmark", "")
-        if path is None:
-            self.add("Skipped (`--no-bench`).", "")
-            return
-        if not os.path.exists(path):
-            self.add(f"No Google Benchmark JSON at `{os.path.relpath(path, ROOT) if not explicit else path}`.", "")
-            self.note_missing(f"Google Benchmark JSON ({path})")
-            return
-        try:
-            with open(path) as f:
-                d = json.load(f)
-            if not isinstance(d, dict):
-                raise ValueError("not a JSON object")
-        except (OSError, ValueError) as e:
-            self.warnings.append(f"{path}: unreadable benchmark JSON ({e})")
-            self.add(f"`{path}` could not be read ({e}).", "")
-            return
-        ctx = d.get("context", {}) if isinstance(d.get("context"), dict) else {}
-        bs = [b for b in d.get("benchmarks", []) if isinstance(b, dict) and b.get("name")]
-        agg = [b for b in bs if b.get("run_type") == "aggregate" and b.get("aggregate_name") == "median"]
-        sel = agg or [b for b in bs if b.get("run_type", "iteration") == "iteration"]
-        std = {"name", "family_index", "per_family_instance_index", "run_name", "run_type", "repetitions",
-               "repetition_index", "threads", "iterations", "real_time", "cpu_time", "time_unit",
-               "aggregate_name", "aggregate_unit", "error_occurred", "error_message", "label"}
-        self.add(f"`{path}`: {len(sel)} benchmarks" + (" (medians of repetitions)" if agg else "") +
-                 f"; {ctx.get('host_name', '?')}, {fint(ctx.get('num_cpus'))} CPUs @ {fint(ctx.get('mhz_per_cpu'))} "
-                 f"MHz, {ctx.get('date', '?')}, git {ctx.get('git_revision', '?')}, "
-                 f"library build {ctx.get('library_build_type', '?')}.", "")
-        rows, out = [], []
-        for b in sel:
-            counters = OrderedDict((k, num(v)) for k, v in b.items() if k not in std and num(v) is not None)
-            unit = b.get("time_unit", "ns")
-            rows.append([b["name"].replace("|", "\\|"), fsig(num(b.get("real_time")), 3) + f" {unit}",
-                         fsig(num(b.get("cpu_time")), 3) + f" {unit}", fint(b.get("iterations")),
-                         ", ".join(f"{k} {fsig(v, 3)}" for k, v in counters.items()) or "-",
-                         "error: " + str(b.get("error_message", "")) if b.get("error_occurred") else ""])
-            out.append(OrderedDict(name=b["name"], real_time=num(b.get("real_time")), cpu_time=num(b.get("cpu_time")),
-                                   time_unit=unit, iterations=num(b.get("iterations")), counters=counters,
-                                   error=b.get("error_message") if b.get("error_occurred") else None))
-        self.add(md_table(["benchmark", "real time", "CPU time", "iterations", "counters", ""], rows, "lrrrll"), "")
-        self.summary["bench"] = OrderedDict(path=path, context=ctx, benchmarks=out)
+        report_bench.bench(self, path, explicit)
 
     # ------------------------------------------------------------------ plots
     def pyplot(self):

@@ -107,6 +107,12 @@ def fms(seconds):
     return "-" if s is None else fsig(s * 1e3, 3)
 
 
+def ms(seconds):
+    """Seconds as milliseconds (None stays None)."""
+    s = num(seconds)
+    return None if s is None else s * 1e3
+
+
 def fmega(x):
     x = num(x)
     return "-" if x is None else fsig(x / 1e6, 3)
@@ -124,12 +130,44 @@ def slug(s):
     return re.sub(r"[^A-Za-z0-9]+", "_", s).strip("_") or "scene"
 
 
+class Num:
+    """A number cell of md_table: every Num of a column gets one format (decimals from the
+    column's smallest non-zero value, 3 significant digits there, at most 6 decimals, no
+    exponent). Several numbers make one cell through `fmt` (an interval: "[{}, {}]")."""
+
+    def __init__(self, *xs, fmt=None, suffix=""):
+        self.xs = [num(x) for x in xs]
+        self.fmt = fmt or " ".join(["{}"] * len(xs))
+        self.suffix = suffix
+
+    def text(self, dec):
+        return self.fmt.format(*(f"{x:,.{dec}f}" for x in self.xs)) + self.suffix
+
+
+def N(x, suffix=""):
+    """A number cell, or "-" where x is not a number."""
+    return "-" if num(x) is None else Num(x, suffix=suffix)
+
+
+def NI(lo, hi):
+    """An interval cell "[lo, hi]", or "-"."""
+    return "-" if num(lo) is None or num(hi) is None else Num(lo, hi, fmt="[{}, {}]")
+
+
+def column_decimals(cells, sig=3, maxdec=6):
+    xs = [abs(x) for c in cells if isinstance(c, Num) for x in c.xs if x]
+    if not xs:
+        return 0
+    return max(0, min(maxdec, sig - 1 - int(math.floor(math.log10(min(xs))))))
+
+
 def md_table(headers, rows, align=None):
     align = align or ("l" + "r" * (len(headers) - 1))
     out = ["| " + " | ".join(headers) + " |",
            "|" + "|".join("---" if a == "l" else "---:" for a in align) + "|"]
+    dec = [column_decimals([r[i] for r in rows if i < len(r)]) for i in range(len(headers))]
     for r in rows:
-        out.append("| " + " | ".join(str(c) for c in r) + " |")
+        out.append("| " + " | ".join(c.text(dec[i]) if isinstance(c, Num) else str(c) for i, c in enumerate(r)) + " |")
     return "\n".join(out)
 
 

@@ -16,7 +16,9 @@ namespace ssv {
 struct TraceSpec {
   std::string backend;  // cpu | gl
   std::string camera;
-  int width = 256, height = 144, frames = 3;
+  int width = 256, height = 144;
+  int frames = 5;  // timed frames (config `repeats.frames`, or `trace.frames`), after the warm-up
+                   // frame; interleaved with the other structures of the same view
   bool shadows = true;
   bool accuracy = false;  // also compare the cpu backend's rays with Embree on the mesh
 };
@@ -37,6 +39,21 @@ struct RunSpec {
   std::string run_id() const;
 };
 
+// How often each timed quantity is measured (config `repeats`). Every repeat is recorded
+// raw; `timings_s` and `median_frame_seconds` are the medians.
+struct Repeats {
+  // Timed builds of each (scene, levels) group; 0 = auto: 3 where the group's first build
+  // took under kWarmupBuildSeconds, else 1.
+  int builds = 0;
+  // A first build under kWarmupBuildSeconds is a warm-up (not counted), as is one frame of
+  // each traced structure. A longer first build is the first timed build: warm-up effects
+  // are small against it, and repeating a build of minutes to hours costs too much.
+  bool warmup = true;
+  static constexpr double kWarmupBuildSeconds = 10;
+  static constexpr int kAutoBuilds = 3;
+  int calibrations = 3;  // runs of the calibration workload, at the sweep's start
+};
+
 struct SweepConfig {
   std::string name;
   std::vector<RunSpec> runs;  // in a fixed order: shards and resumes rely on it
@@ -45,7 +62,16 @@ struct SweepConfig {
   // gigabytes at 64K^3); every matching of a group is reduced in the same single pass
   // over the voxels either way.
   int voxel_cache_max_levels = kMaxLevels;
+  Repeats repeats;
+  // trace.views: a views document (the `render --views` format) replacing the built-in
+  // views; empty: the built-in ones (raytrace/views/ and the generic ones).
+  std::string views_json;
 };
+
+// A traced view must exercise the structure: at least this share of its pixels hit, and
+// (with shadows) at least this share of the hit pixels reached by the light. The sweep
+// refuses a view below either (InputError naming scene, camera, level and the fractions).
+constexpr double kMinViewHitFraction = 0.30, kMinViewLitFraction = 0.05;
 
 // Parses a sweep config; throws UsageError naming the file and the field on any problem.
 SweepConfig load_sweep_config(const std::filesystem::path& file);

@@ -6,6 +6,7 @@
 #include "common/errors.h"
 #include "experiments/sweep.h"
 #include "raytrace/cpu/cpu_tracer.h"
+#include "raytrace/render/camera.h"
 #include "structures/structure_file.h"
 
 namespace ssv {
@@ -60,13 +61,39 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
   if (!j.is_object()) throw UsageError(origin + ": a sweep config is a JSON object");
   static const std::set<std::string> known = {"name", "description", "datasets", "levels", "structures", "axes",
                                               "trace", "reference_storage", "threads",
-                                              "voxel_cache_max_levels"};
+                                              "voxel_cache_max_levels", "repeats"};
   for (auto& [k, v] : j.items())
     if (!known.count(k)) throw UsageError(origin + ": unknown field '" + k + "'");
   SweepConfig cfg;
   cfg.name = j.value("name", std::string("sweep"));
   cfg.threads = j.value("threads", 0);
   cfg.voxel_cache_max_levels = j.value("voxel_cache_max_levels", kMaxLevels);
+  std::optional<int> repeat_frames;
+  if (j.contains("repeats")) {
+    const auto& rp = j.at("repeats");
+    if (!rp.is_object()) throw UsageError(origin + ": 'repeats' must be an object");
+    for (auto& [k, v] : rp.items())
+      if (k != "builds" && k != "frames" && k != "warmup" && k != "calibrations")
+        throw UsageError(origin + ": unknown field 'repeats." + k + "'");
+    if (rp.contains("builds")) {
+      const auto& b = rp.at("builds");
+      if (b.is_string() && b.get<std::string>() == "auto")
+        cfg.repeats.builds = 0;
+      else if (b.is_number_integer() && b.get<int>() >= 1 && b.get<int>() <= 1000)
+        cfg.repeats.builds = b.get<int>();
+      else
+        throw UsageError(origin + ": repeats.builds must be \"auto\" or 1 to 1000, got " + b.dump());
+    }
+    if (rp.contains("frames")) {
+      const int f = rp.at("frames").get<int>();
+      if (f < 1 || f > 10000) throw UsageError(origin + ": repeats.frames must be 1 to 10000");
+      repeat_frames = f;
+    }
+    cfg.repeats.warmup = rp.value("warmup", true);
+    cfg.repeats.calibrations = rp.value("calibrations", cfg.repeats.calibrations);
+    if (cfg.repeats.calibrations < 1 || cfg.repeats.calibrations > 100)
+      throw UsageError(origin + ": repeats.calibrations must be 1 to 100");
+  }
   if (!j.contains("datasets") || !j.contains("levels")) throw UsageError(origin + ": 'datasets' and 'levels' are required");
   const auto datasets = list_of<std::string>(j, "datasets", {}, origin);
   const auto levels = list_of<int>(j, "levels", {}, origin);
@@ -128,11 +155,26 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
         s.camera = c;
         s.width = t.value("width", 256);
         s.height = t.value("height", 144);
-        s.frames = t.value("frames", 3);
+        // repeats.frames, or the older trace.frames (one of them, or both equal).
+        if (t.contains("frames") && repeat_frames && t.at("frames").get<int>() != *repeat_frames)
+          throw UsageError(origin + ": trace.frames and repeats.frames differ; give repeats.frames only");
+        s.frames = repeat_frames.value_or(t.value("frames", TraceSpec{}.frames));
+        if (s.frames < 1 || s.frames > 10000) throw UsageError(origin + ": trace.frames must be 1 to 10000");
         s.shadows = t.value("shadows", true);
         s.accuracy = t.value("accuracy", false) && b == "cpu";
         traces.push_back(s);
       }
+    if (t.contains("views")) {
+      if (!t.at("views").is_object()) throw UsageError(origin + ": trace.views must be a views object ({scene: {name: view}})");
+      cfg.views_json = t.at("views").dump();
+    }
+    // Every traced view must exist for every dataset: found now, not after hours of building.
+    for (const auto& d : datasets)
+      for (const auto& tr : traces) try {
+          named_view(d, tr.camera, cfg.views_json);
+        } catch (const UsageError& e) {
+          throw UsageError(origin + ": trace: " + e.what());
+        }
     trace_max_levels = t.value("max_levels", kMaxLevels);
     trace_all_options = t.value("all_options", false);
     for (const auto& n : list_of<std::string>(t, "structures", {}, origin + " trace")) {

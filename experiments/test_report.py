@@ -22,6 +22,8 @@ ROOT = os.path.dirname(HERE)
 REPORT = os.path.join(HERE, "report.py")
 CORE = os.path.join(ROOT, "results", "core")
 HAVE_MPL = importlib.util.find_spec("matplotlib") is not None
+sys.path.insert(0, HERE)
+import report_stats  # noqa: E402
 
 
 def fnv1a64(text):
@@ -169,7 +171,8 @@ class ReportTest(unittest.TestCase):
         write_records(b, [dup, future, other, "{not json", "[1, 2]"],
                       [dup["run_id"] + ".json", "future.json", "other.json", "broken.json", "list.json"])
         bench = {"context": {"host_name": "vm", "num_cpus": 2, "mhz_per_cpu": 2000, "date": "2024-01-01",
-                             "library_build_type": "release", "git_revision": "abc"},
+                             "library_build_type": "release", "ssvdag_build": "release",
+                             "git_revision": "ce77273e3066-dirty"},
                  "benchmarks": [{"name": "BM_Reduce/9", "run_type": "iteration", "iterations": 10,
                                  "real_time": 1.5e6, "cpu_time": 1.4e6, "time_unit": "ns", "svo_nodes": 3.2e7,
                                  "dag_nodes": 5000},
@@ -247,7 +250,7 @@ class ReportTest(unittest.TestCase):
         q = next(r for r in self.summary["ratios"] if r["scene"] == "sibenik" and r["resolution"] == 2048)
         self.assertAlmostEqual(q["ssvdag_over_svdag"], b["ssvdag"]["bytes"] / b["svdag"]["bytes"])
         self.assertAlmostEqual(q["ussvdag_over_svdag"], b["ussvdag"]["bytes"] / b["svdag"]["bytes"])
-        self.assertIn("| sibenik | 2K | 1.80 | 0.724 | 0.482 | 0.316 | 0.442 |", self.md)
+        self.assertIn("| sibenik | 2K | 1.798 | 0.724 | 0.482 | 0.316 | 0.442 |", self.md)
         # Table 2: rows scene x structure; these records have no leaf_size: all 4^3 leaves.
         t2 = self.summary["table2"]
         self.assertEqual([t["variant"] for t in t2], ["exact_all4_leaves"])
@@ -602,7 +605,73 @@ class RobustnessTest(unittest.TestCase):
             self.assertEqual(len(summary["table1"]), 1)
             self.assertIn("voxels from cache", md)
             self.assertIn("| verified lossless | 3 of 3 records say so |", md)
-            self.assertIn("| proc:statue | 512 | 1.00 | ssvdag (paper) | no | 0.30 | 0.50 | 0.40 | 0.12 | 1.32 |", md)
+            # One number format per column: decimals from the column's smallest value.
+            self.assertIn("| proc:statue | 512 | 1.00 | ssvdag (paper) | no | 0.300 | 0.5000 | 0.400 | 0.1200 | 1.320 |",
+                          md)
+
+    def test_bench_of_another_run_is_left_out(self):
+        with tempfile.TemporaryDirectory() as t:
+            rec = make_record({"scene": "proc:plant", "levels": 8, "structure": "svdag"}, "ci",
+                              tool={"git_revision": "1234567890ab"}, structure={"bytes": 100, "nodes": 3},
+                              voxels=10)
+            write_records(t, [rec])
+            for ctx, why in (({"git_revision": "1234567890ab", "ssvdag_build": "debug"}, "not built for release"),
+                             ({"git_revision": "1234567890ab"}, "not recorded"),
+                             ({"git_revision": "ffffffffffff", "ssvdag_build": "release"}, "revision ffffffffffff")):
+                bench = os.path.join(t, "bench.json")
+                with open(bench, "w") as f:
+                    json.dump({"context": ctx, "benchmarks": [{"name": "BM_X", "real_time": 1, "time_unit": "ns"}]}, f)
+                run_report(t, "--bench", bench)
+                with open(os.path.join(t, "report.md")) as f:
+                    md = f.read()
+                self.assertIn("Left out: `" + bench, md)
+                self.assertIn(why, md)
+                self.assertNotIn("BM_X", md)
+
+    def test_intervals_and_paired_ratios(self):
+        # Interleaved frames: SSVDAG 1.2x SVDAG's in every round (significant), USSVDAG within
+        # noise of it (not significant); three timed builds.
+        with tempfile.TemporaryDirectory() as t:
+            svdag = [0.0100, 0.0102, 0.0099, 0.0101, 0.0100, 0.0098, 0.0103]
+            noise = [1.01, 0.99, 1.0, 1.02, 0.98, 1.01, 0.99]
+            frames = {"svdag": svdag, "ssvdag": [1.2 * x for x in svdag],
+                      "ussvdag": [x * q for x, q in zip(svdag, noise)]}
+            trace_cfg = {"backend": "cpu", "camera": "overview", "width": 64, "height": 36, "frames": 7, "shadows": True}
+            recs = []
+            for s in ("svdag", "ssvdag", "ussvdag"):
+                cfg = {"scene": "proc:plant", "levels": 8, "structure": s, "trace": trace_cfg,
+                       "leaf_size": 2 if s != "ssvdag" else None}
+                recs.append(make_record(cfg, "ci", tool={"git_revision": "1234567890ab"}, voxels=1000,
+                                        structure={"bytes": 100, "nodes": 3},
+                                        build={"timings_s": {"total": 1.0}, "calibration_s": 0.5,
+                                               "timings_raw_s": {"total": [1.1, 1.0, 0.9]},
+                                               "repeats": {"timed_builds": 3, "warmup": True}},
+                                        trace={"backend": "cpu", "frame_seconds": frames[s],
+                                               "median_frame_seconds": sorted(frames[s])[3]}))
+            ids = [r["run_id"] for r in recs]
+            for i, r in enumerate(recs):
+                r["trace"]["interleaved"] = {"runs": ids, "position": i}
+            write_records(t, recs)
+            run_report(t, "--no-bench")
+            with open(os.path.join(t, "summary.json")) as f:
+                summary = json.load(f)
+            with open(os.path.join(t, "report.md")) as f:
+                md = f.read()
+            tr = {r["structure"]: r for r in summary["trace"]}
+            self.assertAlmostEqual(tr["ssvdag"]["time_over_svdag"], 1.2)
+            self.assertTrue(tr["ssvdag"]["paired_with_svdag"])
+            self.assertAlmostEqual(tr["ussvdag"]["time_over_svdag"], 1.0)
+            if report_stats.HAVE_SCIPY:
+                self.assertTrue(tr["ssvdag"]["time_over_svdag_significant"])
+                self.assertFalse(tr["ussvdag"]["time_over_svdag_significant"])
+                lo, hi = tr["ussvdag"]["time_over_svdag_ci95"]
+                self.assertLessEqual(lo, 1.0)
+                self.assertGreaterEqual(hi, 1.0)
+                self.assertIn("1.000 n.s.", md)
+                lo, hi = tr["svdag"]["frame_seconds_ci95"]
+                self.assertTrue(min(svdag) <= lo <= 0.0100 <= hi <= max(svdag))
+                self.assertEqual(summary["builds"][0]["total_ci95_s"], [0.9, 1.1])
+            self.assertIn("Records: revision 1234567890ab; machine", md)
 
     def test_no_records(self):
         with tempfile.TemporaryDirectory() as t:

@@ -16,7 +16,10 @@ file(GLOB _fuzz_lib_sources CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/structures/svo/*.cpp ${CMAKE_SOURCE_DIR}/structures/symvox/*.cpp
   ${CMAKE_SOURCE_DIR}/raytrace/cpu/*.cpp)
 list(FILTER _fuzz_lib_sources EXCLUDE REGEX "common/machine\\.cpp$")
-add_library(ssvdag_fuzz_core STATIC ${_fuzz_lib_sources} ${CMAKE_SOURCE_DIR}/experiments/sweep_config.cpp)
+# The sweep config parser checks camera names against the views embedded in the binary.
+add_library(ssvdag_fuzz_core STATIC ${_fuzz_lib_sources} ${CMAKE_SOURCE_DIR}/experiments/sweep_config.cpp
+  ${CMAKE_SOURCE_DIR}/raytrace/render/camera.cpp ${CMAKE_SOURCE_DIR}/structures/common/glsl_source.cpp
+  ${CMAKE_BINARY_DIR}/generated/embedded_sources.cpp)
 target_include_directories(ssvdag_fuzz_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ssvdag_fuzz_core PUBLIC Threads::Threads glm::glm nlohmann_json::nlohmann_json
   OpenMeshCore ZLIB::ZLIB libzip::zip OpenSSL::Crypto)

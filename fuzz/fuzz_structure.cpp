@@ -1,9 +1,9 @@
 // The structure file loader, every format. FUZZ_FIX_CHECKSUM: before loading, the word
 // count W is set from the input's size and the FNV-1a checksum recomputed, so mutations
 // get past both and exercise the validation behind them (validate_structure: levels,
-// pointers, node extents, counts). A structure that loads is decoded (up to 2^8 a side:
-// deeper grids can hold more voxels than a run can visit) and, where traversable, traced
-// with a few rays, since validation promises that neither reads outside the buffer.
+// pointers, node extents, counts). A structure that loads is traced with a few rays where
+// traversable, and decoded up to 2^8 a side (deeper grids can hold more voxels than a run
+// can visit): validation promises that neither reads outside the buffer.
 #include <cstdint>
 #include <cstring>
 #include <vector>
@@ -40,15 +40,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     });
   ssv::fuzz::expect_clear_outcome([&] {
     const ssv::Structure s = ssv::load_structure(path);
-    if (s.info().levels > 8) return;
-    ssv::decode_bricks(s, [](std::span<const ssv::Brick>) {});
-    if (!ssv::format_is_traversable(s.info().format)) return;
-    const ssv::GridSpec& g = s.info().grid;
-    for (int k = 0; k < 4; ++k) {
-      const double o[3] = {g.origin[0] - g.size, g.origin[1] + g.size * (0.3 + 0.1 * k), g.origin[2] + g.size * 0.45};
-      const double d[3] = {1.0, 0.05 * k, k == 3 ? 0.0 : 0.01};
-      ssv::trace_ray(s, ssv::make_grid_ray(g, o, d, 1e30));
+    if (ssv::format_is_traversable(s.info().format)) {
+      // Rays are bounded by the traversal's iteration limit at any depth.
+      const ssv::GridSpec& g = s.info().grid;
+      for (int k = 0; k < 4; ++k) {
+        const double o[3] = {g.origin[0] - g.size, g.origin[1] + g.size * (0.3 + 0.1 * k), g.origin[2] + g.size * 0.45};
+        const double d[3] = {1.0, 0.05 * k, k == 3 ? 0.0 : 0.01};
+        ssv::trace_ray(s, ssv::make_grid_ray(g, o, d, 1e30));
+      }
     }
+    if (s.info().levels <= 8) ssv::decode_bricks(s, [](std::span<const ssv::Brick>) {});
   });
   return 0;
 }

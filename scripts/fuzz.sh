@@ -30,6 +30,7 @@ corpus_of() {  # target -> its seed folder
 mkdir -p "$bdir/findings" "$bdir/logs"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+export LSAN_OPTIONS="suppressions=$here/scripts/lsan.supp:print_suppressions=0"
 run_one() {
   local t=$1 seeds work
   seeds="$here/fuzz/corpus/$(corpus_of "$t")"

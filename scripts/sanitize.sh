@@ -9,7 +9,7 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 bdir="$here/build-asan"
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
-# Debug: assertions on; the option adds -O1 -g.
+# Debug: assertions on; the option adds -O1 -g1 (and Debug's -g comes first, so -g1 wins).
 cmake -S "$here" -B "$bdir" -DCMAKE_BUILD_TYPE=Debug -DSSVDAG_SANITIZE=ON -DSSVDAG_BUILD_BENCHMARKS=OFF \
   "${launcher[@]}" >/dev/null
 cmake --build "$bdir" -j"$(nproc)"
@@ -22,8 +22,8 @@ exclude=${SANITIZE_EXCLUDE:-'^(report_py|ViewCmd\.|Data/ShippedMesh\.|ShippedSce
 logs="$bdir/sanitizer-logs"
 rm -rf "$logs" "$bdir/sweep-out"
 mkdir -p "$logs"
-# Leaks in Mesa/llvmpipe, Embree/TBB and the other system libraries are theirs, not ours:
-# scripts/lsan.supp names those libraries only.
+# Leaks inside third-party libraries are theirs, not ours: scripts/lsan.supp names such
+# libraries only, never our code.
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:log_path=$logs/asan:strict_string_checks=1:detect_stack_use_after_return=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$logs/ubsan"
 export LSAN_OPTIONS="suppressions=$here/scripts/lsan.supp:print_suppressions=0"

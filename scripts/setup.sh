@@ -22,8 +22,12 @@ pkgs=(
   # Reference storage rows (experiments/reference_storage.cpp): OpenVDB topology grids
   # (its CMake module needs Boost.Iostreams' headers) and zstd.
   libopenvdb-dev libboost-iostreams-dev libzstd-dev
-  # Plots of the sweep report (experiments/report.py).
-  python3-matplotlib
+  # Plots of the sweep report (experiments/report.py); its confidence intervals and paired
+  # ratios (experiments/report_stats.py) use numpy and scipy.
+  python3-matplotlib python3-numpy python3-scipy
+  # Google Benchmark's compare.py (Mann-Whitney U): benchmarks/run_benchmarks.sh's
+  # comparison with a previous run (SSVDAG_BENCH_BASELINE).
+  libbenchmark-tools
   # The libFuzzer targets (scripts/fuzz.sh): Debian's clang and its fuzzer/sanitizer runtimes.
   clang libclang-rt-14-dev
 )

@@ -585,6 +585,13 @@ Dag<Sym> Reducer::take(Builder<Sym>& b, Matching m) {
   b.finish();
   Dag<Sym> d;
   d.levels_ = std::move(b.levels());
+  // Growth by doubling leaves up to half of each level's vectors unused; the graph lives
+  // on through every encoder, so give that back (one level at a time).
+  for (DagLevel& lv : d.levels_) {
+    lv.words.shrink_to_fit();
+    lv.first.shrink_to_fit();
+    lv.stabilizer.shrink_to_fit();
+  }
   d.root_ = b.root();
   d.matching_ = m;
   return d;

@@ -1,35 +1,84 @@
 #include "raytrace/render/camera.h"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "common/errors.h"
+#include "structures/common/glsl_source.h"
 
 namespace ssv {
 namespace {
 
-// Built-in views. "*" applies to every scene; a scene's own entries come first.
+// Built-in views: "*" applies to every scene, and the procedural scenes' own entries
+// live here beside their generator's names. Each shipped mesh's views are data, one file
+// per scene (raytrace/views/<scene>.json, embedded in the binary by CMakeLists.txt).
+// A scene's own entries come first. The generic overview is framed tightly enough that the
+// procedural scenes fill at least 30 % of a 16:9 frame (the sweep refuses less).
 constexpr const char* kViews = R"json({
   "*": {
-    "overview": {"eye": [1.45, 1.10, 1.65], "target": [0.5, 0.42, 0.5], "fov": 45, "light": [1.6, 2.2, 0.9]},
+    "overview": {"eye": [1.45, 1.10, 1.65], "target": [0.5, 0.42, 0.5], "fov": 30, "light": [1.6, 2.2, 0.9]},
     "front":    {"eye": [0.5, 0.45, 2.2],   "target": [0.5, 0.45, 0.5], "fov": 40, "light": [1.2, 2.0, 2.0]},
     "top":      {"eye": [0.52, 2.3, 0.55],  "target": [0.5, 0.3, 0.5],  "up": [0, 0, -1], "fov": 40, "light": [0.9, 2.5, 1.3]},
     "closeup":  {"eye": [0.95, 0.55, 1.05], "target": [0.5, 0.35, 0.5], "fov": 40, "light": [1.5, 2.0, 1.2]}
   },
   "proc:atrium": {
-    "inside": {"eye": [0.3, 0.36, 0.47], "target": [0.8, 0.39, 0.55], "fov": 70, "light": [0.5, 0.5, 0.5]}
+    "inside": {"eye": [0.3, 0.36, 0.47], "target": [0.8, 0.39, 0.55], "fov": 70, "light": [0.5, 0.5, 0.5], "interior": true}
   },
   "proc:plant": {
     "inside": {"eye": [0.22, 0.33, 0.2], "target": [0.6, 0.31, 0.6], "fov": 65, "light": [0.5, 0.9, 0.4]}
+  },
+  "proc:statue": {
+    "overview": {"eye": [1.2, 0.8, 1.3], "target": [0.5, 0.48, 0.5], "fov": 40, "light": [1.6, 2.2, 0.9]}
   }
 })json";
 
-nlohmann::json views_doc(const std::string& views_json) {
+constexpr const char* kViewFilesDir = "raytrace/views/";
+
+nlohmann::json parse_views(const std::string& text, const std::string& origin) {
   try {
-    return nlohmann::json::parse(views_json.empty() ? std::string(kViews) : views_json);
+    auto doc = nlohmann::json::parse(text);
+    if (!doc.is_object()) throw UsageError(origin + ": a views document is an object of scenes");
+    for (auto& [scene, views] : doc.items())
+      if (!views.is_object()) throw UsageError(origin + ": the views of '" + scene + "' are not an object");
+    return doc;
   } catch (const nlohmann::json::exception& e) {
-    throw UsageError(std::string("views JSON does not parse: ") + e.what());
+    throw UsageError(origin + " does not parse: " + e.what());
   }
+}
+
+// The built-in document and every embedded views file, as one {scene: {name: view}}.
+nlohmann::json builtin_views() {
+  nlohmann::json doc = parse_views(kViews, "the built-in views");
+  for (const EmbeddedSource* e = kEmbeddedSources; e->path; ++e) {
+    const std::string path = e->path;
+    if (path.rfind(kViewFilesDir, 0) != 0) continue;
+    const nlohmann::json file = parse_views(e->text, path);
+    for (auto& [scene, views] : file.items()) {
+      if (doc.contains(scene)) throw UsageError(path + ": the views of '" + scene + "' are defined twice");
+      doc[scene] = views;
+    }
+  }
+  return doc;
+}
+
+nlohmann::json views_doc(const std::string& views_json) {
+  if (!views_json.empty()) return parse_views(views_json, "views JSON");
+  static const nlohmann::json doc = builtin_views();
+  return doc;
+}
+
+// Where a scene's views are looked up, in order: the scene spec itself, then the folder
+// its mesh ships in (meshes/<scene>/<file>), so a mesh found by a path relative to the
+// data root, an absolute one or under another compression gets the same views; then "*".
+std::vector<std::string> scene_keys(const std::string& scene) {
+  std::vector<std::string> keys;
+  if (!scene.empty()) keys.push_back(scene);
+  const std::string dir = std::filesystem::path(scene).parent_path().filename().string();
+  if (!dir.empty() && dir != scene) keys.push_back(dir);
+  keys.push_back("*");
+  return keys;
 }
 
 std::array<double, 3> vec3(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
@@ -43,25 +92,46 @@ std::array<double, 3> world(const GridSpec& g, const std::array<double, 3>& u) {
 std::vector<std::string> view_names(const std::string& scene, const std::string& views_json) {
   const auto doc = views_doc(views_json);
   std::vector<std::string> names;
-  for (const std::string& key : {scene, std::string("*")})
+  for (const std::string& key : scene_keys(scene))
     if (doc.contains(key))
-      for (auto& [k, v] : doc[key].items()) names.push_back(k);
+      for (auto& [k, v] : doc[key].items())
+        if (std::find(names.begin(), names.end(), k) == names.end()) names.push_back(k);
+  return names;
+}
+
+std::vector<std::string> own_view_names(const std::string& scene, const std::string& views_json) {
+  const auto doc = views_doc(views_json);
+  std::vector<std::string> names;
+  for (const std::string& key : scene_keys(scene))
+    if (key != "*" && doc.contains(key))
+      for (auto& [k, v] : doc[key].items())
+        if (std::find(names.begin(), names.end(), k) == names.end()) names.push_back(k);
   return names;
 }
 
 View named_view(const std::string& scene, const std::string& name, const std::string& views_json) {
   const auto doc = views_doc(views_json);
-  for (const std::string& key : {scene, std::string("*")}) {
+  for (const std::string& key : scene_keys(scene)) {
     if (!doc.contains(key) || !doc[key].contains(name)) continue;
     const auto& j = doc[key][name];
-    View v;
-    v.name = name;
-    v.eye = vec3(j.at("eye"));
-    v.target = vec3(j.at("target"));
-    if (j.contains("up")) v.up = vec3(j["up"]);
-    v.fov_y_deg = j.value("fov", 50.0);
-    v.light = j.contains("light") ? vec3(j["light"]) : v.eye;
-    return v;
+    const std::string what = "view '" + name + "' of '" + key + "'";
+    // A misspelt key would otherwise silently fall back to a default.
+    for (auto& [k, v] : j.items())
+      if (k != "eye" && k != "target" && k != "up" && k != "fov" && k != "light" && k != "interior" && k != "note")
+        throw UsageError(what + ": unknown field '" + k + "' (eye, target, up, fov, light, interior, note)");
+    try {
+      View v;
+      v.name = name;
+      v.eye = vec3(j.at("eye"));
+      v.target = vec3(j.at("target"));
+      if (j.contains("up")) v.up = vec3(j["up"]);
+      v.fov_y_deg = j.value("fov", 50.0);
+      v.light = j.contains("light") ? vec3(j["light"]) : v.eye;
+      v.interior = j.value("interior", false);
+      return v;
+    } catch (const nlohmann::json::exception& e) {
+      throw UsageError(what + ": " + e.what());
+    }
   }
   std::string known;
   for (const auto& n : view_names(scene, views_json)) known += (known.empty() ? "" : ", ") + n;

@@ -16,12 +16,22 @@ struct View {
   std::array<double, 3> eye{}, target{}, up{0, 1, 0};  // root-cube units
   double fov_y_deg = 50;
   std::array<double, 3> light{};                       // point light, root-cube units
+  bool interior = false;  // seen from inside the building: its light is inside too
 };
 
-// The named view `name` for a scene spec (e.g. "proc:plant"), from the built-in views
-// JSON or from views_json when given. Throws UsageError listing the known names.
+// A views document is {scene: {name: {"eye", "target", "up", "fov", "light", "interior",
+// "note"}}}. The built-in one holds generic views ("*") and the procedural scenes' own;
+// each shipped mesh has its own file, raytrace/views/<scene>.json, keyed by the folder it
+// ships in (conference, crytek-sponza, ...), compiled into the binary.
+//
+// The named view `name` for a scene spec (e.g. "proc:plant" or
+// "conference/conference.obj.gz"), from the built-in views or from views_json when given
+// (which then replaces them). Throws UsageError listing the known names.
 View named_view(const std::string& scene, const std::string& name, const std::string& views_json = {});
+// Every view name the scene can use (its own first, then the generic ones), and only the
+// ones it defines itself.
 std::vector<std::string> view_names(const std::string& scene, const std::string& views_json = {});
+std::vector<std::string> own_view_names(const std::string& scene, const std::string& views_json = {});
 // An orbit around the cube centre: yaw and pitch in degrees, distance in cube sides.
 View orbit_view(double yaw_deg, double pitch_deg, double distance);
 

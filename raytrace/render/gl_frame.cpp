@@ -78,6 +78,7 @@ std::string program_source(Format f, bool shading, size_t chunks, int chunk_shif
        "uniform uint u_shadows;\n"
        "uniform vec3 u_origin;\n"
        "uniform vec3 u_light;\n"
+       "layout(std430, binding = 7) buffer SsvLit { uint ssv_lit[]; };\n"
        "uint g_lit;\n"
        "#define SSV_T(i) (ssv_hits[i].hit != 0u ? ssv_hits[i].t : -1.0)\n"
        "#define SSV_D(i, a) ((a) == 0 ? ssv_rays[i].dx : ((a) == 1 ? ssv_rays[i].dy : ssv_rays[i].dz))\n"
@@ -92,6 +93,9 @@ std::string program_source(Format f, bool shading, size_t chunks, int chunk_shif
        "  if (u_shadows != 0u && h.hit != 0u && h.axis < 3u) {\n"
        "    SsvRay r = ssv_shadow_ray(ssv_rays[i], h.t, h.axis, u_light.x, u_light.y, u_light.z);\n"
        "    g_lit = ssv_trace(0u, u_levels, r).hit != 0u ? 0u : 1u;\n"
+       "    ssv_lit[i] = g_lit;\n"
+       "  } else {\n"
+       "    ssv_lit[i] = 0u;\n"
        "  }\n"
        "  ssv_rgba[i] = ssv_shade(i % u_width, i / u_width, u_width, u_height, u_origin.x, u_origin.y, u_origin.z,\n"
        "                         u_light.x, u_light.y, u_light.z);\n"
@@ -167,7 +171,8 @@ GlFrameRenderer::GlFrameRenderer(const Structure& s, int width, int height)
       words_(upload_chunks(s, chunk_shift_)),
       rays_(gl::StorageBuffer::zeros(size_t(checked_pixels(width, height)) * kRayWords)),
       hits_(gl::StorageBuffer::zeros(size_t(pixels()) * kHitWords)),
-      rgba_(gl::StorageBuffer::zeros(pixels())) {
+      rgba_(gl::StorageBuffer::zeros(pixels())),
+      lit_(gl::StorageBuffer::zeros(pixels())) {
   for (auto* p : {&trace_, &shade_}) {
     p->set("u_levels", uint32_t(levels_));
     p->set("u_count", pixels());
@@ -183,9 +188,11 @@ void GlFrameRenderer::resize(int width, int height) {
   auto rays = gl::StorageBuffer::zeros(size_t(n) * kRayWords);
   auto hits = gl::StorageBuffer::zeros(size_t(n) * kHitWords);
   auto rgba = gl::StorageBuffer::zeros(n);
+  auto lit = gl::StorageBuffer::zeros(n);
   rays_ = std::move(rays);
   hits_ = std::move(hits);
   rgba_ = std::move(rgba);
+  lit_ = std::move(lit);
   width_ = width;
   height_ = height;
   rays_valid_ = false;
@@ -214,6 +221,7 @@ void GlFrameRenderer::prepare(const View& v, bool shadows) {
   rays_.bind(1);
   hits_.bind(2);
   rgba_.bind(3);
+  lit_.bind(7);
 }
 
 void GlFrameRenderer::dispatch() const {
@@ -228,6 +236,11 @@ void GlFrameRenderer::render(const View& v, bool shadows) {
 }
 
 std::vector<uint32_t> GlFrameRenderer::rgba() const { return rgba_.read(); }
+
+std::vector<uint8_t> GlFrameRenderer::lit() const {
+  const auto w = lit_.read();
+  return std::vector<uint8_t>(w.begin(), w.begin() + pixels());
+}
 
 std::vector<SsvHit> GlFrameRenderer::hits() const {
   const auto w = hits_.read();

@@ -39,7 +39,7 @@ class GlFrameRenderer {
   // (same eye, target, up and field of view, same image size). Returns whether it did.
   bool upload_rays(const View& v);
   // Everything before the dispatches: upload_rays(v), the camera origin, the light and
-  // the shadow switch, and this renderer's buffers bound at bindings 0..3.
+  // the shadow switch, and this renderer's buffers bound at bindings 0..3 and 7.
   void prepare(const View& v, bool shadows);
   // The frame's GPU work on what prepare() set: the primary-ray dispatch, then shadows and
   // shading. Does not wait for the GPU.
@@ -51,6 +51,8 @@ class GlFrameRenderer {
   // row-major, y down; and the primary hit of every pixel.
   std::vector<uint32_t> rgba() const;
   std::vector<SsvHit> hits() const;
+  // Per pixel: 1 where a shadow ray was traced and reached the light (binding 7).
+  std::vector<uint8_t> lit() const;
   // The RGBA buffer itself, for a display that copies it on the GPU.
   const gl::StorageBuffer& rgba_buffer() const { return rgba_; }
 
@@ -69,7 +71,7 @@ class GlFrameRenderer {
   int chunk_shift_;  // words per structure buffer: 2^chunk_shift_ (before the programs)
   gl::ComputeProgram trace_, shade_;
   std::vector<gl::StorageBuffer> words_;  // the structure, split when over the driver's limit
-  gl::StorageBuffer rays_, hits_, rgba_;
+  gl::StorageBuffer rays_, hits_, rgba_, lit_;
   bool rays_valid_ = false;
   View rays_view_;  // the camera of the rays on the GPU, when rays_valid_
 };

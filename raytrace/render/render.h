@@ -23,15 +23,23 @@ struct RenderOutput {
   std::string backend, device, driver;
   std::vector<uint32_t> rgba;     // packed RGBA8, row-major, y down
   std::vector<SsvHit> hits;       // primary hits
+  // Per pixel: 1 where a shadow ray was traced and reached the light unoccluded.
+  std::vector<uint8_t> lit;
   std::vector<double> frame_seconds;  // per frame, by `clock`
   std::vector<double> wall_seconds;   // per frame, steady clock around the frame
   std::string clock = "steady_clock";
-  uint64_t primary_rays = 0, shadow_rays = 0, hit_pixels = 0;
+  uint64_t primary_rays = 0, shadow_rays = 0, hit_pixels = 0, lit_pixels = 0;
   uint64_t max_iterations = 0;    // largest loop count of any ray
   bool bound_reached = false;     // some ray hit the iteration bound (a bug if ever true)
 };
 
 RenderOutput render_cpu(const Structure& s, const RenderRequest& req);
+
+// How much of a frame exercises the structure: the share of pixels whose primary ray hit,
+// and the share of those hit pixels the light reaches (none without shadow rays). A view
+// that mostly misses, or whose light is walled off, times little traversal work.
+double hit_fraction(const RenderOutput& o);
+double lit_fraction(const RenderOutput& o);
 
 // FNV-1a 64 of the per-pixel hit voxel buffer ((x, y, z) or a miss marker): equal hashes
 // mean two backends found the same voxel for every pixel.

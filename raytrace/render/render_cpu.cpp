@@ -61,6 +61,9 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+double hit_fraction(const RenderOutput& o) { return o.primary_rays ? double(o.hit_pixels) / double(o.primary_rays) : 0.0; }
+double lit_fraction(const RenderOutput& o) { return o.hit_pixels ? double(o.lit_pixels) / double(o.hit_pixels) : 0.0; }
+
 RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   if (!format_is_traversable(s.info().format))
     throw UsageError("the pointerless SVO is storage-only and is not traced; render svdag, esvdag, ussvdag or ssvdag");
@@ -92,7 +95,8 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
       }
     }
     const auto sh = trace_rays(s, shadow, req.threads);
-    for (size_t k = 0; k < sh.size(); ++k) lit[shadow_pixel[k]] = sh[k].hit ? 0 : 1;
+    out.lit.assign(n, 0);
+    for (size_t k = 0; k < sh.size(); ++k) lit[shadow_pixel[k]] = out.lit[shadow_pixel[k]] = sh[k].hit ? 0 : 1;
     rt::Shading::t = t.data();
     rt::Shading::rays = rays.data();
     rt::Shading::hits = out.hits.data();
@@ -116,6 +120,7 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   }
   out.primary_rays = n;
   out.hit_pixels = 0;
+  out.lit_pixels = uint64_t(std::count(out.lit.begin(), out.lit.end(), uint8_t(1)));
   for (const auto& x : out.hits) {
     out.hit_pixels += x.hit;
     out.max_iterations = std::max<uint64_t>(out.max_iterations, x.iterations);

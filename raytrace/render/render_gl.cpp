@@ -42,6 +42,8 @@ RenderOutput render_gl(const Structure& s, const RenderRequest& req) {
   out.frame_seconds = elapsed_ok ? elapsed : stamps;
   out.hits = frame.hits();
   out.rgba = frame.rgba();
+  out.lit = frame.lit();
+  out.lit_pixels = uint64_t(std::count(out.lit.begin(), out.lit.end(), uint8_t(1)));
   out.primary_rays = n;
   for (const SsvHit& h : out.hits) {
     out.hit_pixels += h.hit;

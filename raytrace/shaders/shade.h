@@ -77,7 +77,12 @@ SSV_TFUNC uint ssv_shade(uint x, uint y, uint w, uint h, float o0, float o1, flo
   float ll = sqrt(ld[0] * ld[0] + ld[1] * ld[1] + ld[2] * ld[2]);
   float diffuse = max(0.0, (n[0] * ld[0] + n[1] * ld[1] + n[2] * ld[2]) / max(ll, 1e-20));
   float vis = SSV_LIT(i) != 0u ? 1.0 : 0.0;
-  float k = 0.22 + 0.78 * diffuse * vis;
+  /* Ambient plus the point light. The ambient part follows the angle to the camera (a
+     dim headlight), so surfaces the light does not reach keep their shape instead of
+     merging into one flat colour, as they would inside a building. */
+  float dl = sqrt(SSV_D(i, 0) * SSV_D(i, 0) + SSV_D(i, 1) * SSV_D(i, 1) + SSV_D(i, 2) * SSV_D(i, 2));
+  float view_cos = clamp(-(n[0] * SSV_D(i, 0) + n[1] * SSV_D(i, 1) + n[2] * SSV_D(i, 2)) / max(dl, 1e-20), 0.0, 1.0);
+  float k = 0.10 + 0.16 * view_cos + 0.74 * diffuse * vis;
   return ssv_pack_rgb(k * 0.93, k * 0.88, k * 0.78);
 }
 

@@ -24,7 +24,8 @@ nlohmann::json small_config() {
     "structures": ["svo", "svdag", "esvdag", "ussvdag", "ssvdag"],
     "axes": {"matching": ["exact", "paper"], "pointer_compaction": [true, false]},
     "trace": {"backends": ["cpu"], "cameras": ["overview"], "width": 16, "height": 12, "frames": 1,
-              "structures": ["svdag", "ssvdag"]}
+              "structures": ["svdag", "ssvdag"]},
+    "repeats": {"calibrations": 1}
   })");
 }
 
@@ -89,6 +90,32 @@ TEST(SweepConfig, RejectsBadConfigsNamingTheField) {
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "trace": {"structures": ["svo"]}})", "not traversable");
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "axes": {"leaf_size": [8]}})", "leaf_size");
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "axes": {"leaf_size": []}})", "leaf_size");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "repeats": {"builds": 0}})", "repeats.builds");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "repeats": {"builds": "many"}})", "repeats.builds");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "repeats": {"frames": 0}})", "repeats.frames");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "repeats": {"runs": 2}})", "repeats.runs");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "repeats": 3})", "'repeats'");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "repeats": {"frames": 4}, "trace": {"frames": 3}})",
+      "trace.frames and repeats.frames differ");
+}
+
+TEST(SweepConfig, RepeatsDefaultToAutoBuildsAndFiveFramesAfterAWarmUp) {
+  const auto j = nlohmann::json::parse(R"({"datasets": ["proc:plant"], "levels": [5], "structures": ["svdag"],
+                                           "trace": {}})");
+  const SweepConfig c = parse_sweep_config(j, "test");
+  EXPECT_EQ(c.repeats.builds, 0);
+  EXPECT_TRUE(c.repeats.warmup);
+  ASSERT_TRUE(c.runs.at(0).trace);
+  EXPECT_EQ(c.runs[0].trace->frames, 5);
+  auto k = j;
+  k["repeats"] = {{"builds", 2}, {"frames", 9}, {"warmup", false}};
+  const SweepConfig d = parse_sweep_config(k, "test");
+  EXPECT_EQ(d.repeats.builds, 2);
+  EXPECT_FALSE(d.repeats.warmup);
+  EXPECT_EQ(d.runs.at(0).trace->frames, 9);
+  EXPECT_EQ(d.runs[0].config_json()["trace"]["frames"], 9) << "the timed frame count is part of the run id";
+  k["repeats"] = {{"builds", "auto"}};
+  EXPECT_EQ(parse_sweep_config(k, "test").repeats.builds, 0);
 }
 
 // "paper" resolves per format; an ablation value that equals a format's default is not
@@ -231,8 +258,10 @@ TEST_F(Sweep, ShardsPartitionTheRunsAndMergeToTheSameRecords) {
     auto b = nlohmann::json::parse(read_file(one.out / "records" / (r.run_id() + ".json")));
     for (auto* j : {&a, &b}) {
       j->erase("build");
-      if ((*j)["trace"].is_object()) (*j)["trace"].erase("frame_seconds"), (*j)["trace"].erase("median_frame_seconds"),
-          (*j)["trace"].erase("fps"), (*j)["trace"].erase("rays_per_second");
+      if ((*j)["trace"].is_object())
+        for (const char* k : {"frame_seconds", "frame_cpu_seconds", "warmup_frame_seconds", "median_frame_seconds",
+                              "fps", "rays_per_second"})
+          (*j)["trace"].erase(k);
       (*j)["input"].erase("path");
     }
     EXPECT_EQ(a, b) << r.run_id();
@@ -259,6 +288,53 @@ TEST_F(Sweep, RecordsCarryTheFiguresAndAgreeWithTheBuild) {
     ++checked;
   }
   EXPECT_EQ(checked, c.runs.size());
+}
+
+// Every build of a group is repeated and recorded raw, each repeat reproducing the same
+// bytes; the traced structures of a view are traced in interleaved rounds.
+TEST_F(Sweep, RepeatsAreRecordedRawAndTracesInterleaved) {
+  for (bool warmup : {true, false}) {
+    auto j = small_config();
+    j["levels"] = {5};
+    j["datasets"] = {"proc:plant"};
+    j["trace"].erase("frames");
+    j["repeats"] = {{"builds", 2}, {"frames", 3}, {"warmup", warmup}, {"calibrations", 3}};
+    const SweepConfig c = parse_sweep_config(j, "test");
+    SweepOptions o = options();
+    o.out = dir_ / (warmup ? "warm" : "cold");
+    run_sweep(c, o);
+    std::map<std::string, std::vector<std::string>> rounds;  // run id -> the runs of its rounds
+    std::set<size_t> positions;
+    for (const RunSpec& r : c.runs) {
+      const auto rec = nlohmann::json::parse(read_file(o.out / "records" / (r.run_id() + ".json")));
+      const auto& b = rec["build"];
+      // Two timed builds, whether or not a warm-up preceded them.
+      EXPECT_EQ(b["repeats"]["timed_builds"], 2) << r.run_id();
+      EXPECT_TRUE(b["repeats"]["byte_identical"].get<bool>());
+      for (const char* k : {"timings_raw_s", "cpu_raw_s"})
+        for (const char* stage : {"read", "voxelize", "reduce", "encode", "total"})
+          EXPECT_EQ(b[k][stage].size(), 2u) << k << " " << stage;
+      EXPECT_EQ(b.contains("warmup_timings_s") && b["warmup_timings_s"].is_object(), b["repeats"]["warmup"].get<bool>());
+      if (!warmup) EXPECT_FALSE(b["repeats"]["warmup"].get<bool>());
+      EXPECT_EQ(b["calibration_raw_s"].size(), 3u);
+      EXPECT_EQ(b["calibration_cpu_raw_s"].size(), 3u);
+      if (!r.trace) continue;
+      const auto& t = rec["trace"];
+      EXPECT_EQ(t["frame_seconds"].size(), 3u);
+      EXPECT_EQ(t["frame_cpu_seconds"].size(), 3u);
+      EXPECT_EQ(t["warmup_frame_seconds"].size(), warmup ? 1u : 0u);
+      const auto runs = t["interleaved"]["runs"].get<std::vector<std::string>>();
+      const size_t pos = t["interleaved"]["position"].get<size_t>();
+      ASSERT_LT(pos, runs.size());
+      EXPECT_EQ(runs[pos], r.run_id());
+      positions.insert(pos);
+      rounds[r.run_id()] = runs;
+    }
+    // svdag and ssvdag share the one view: one set of rounds, each run in its own place.
+    ASSERT_EQ(rounds.size(), 2u);
+    EXPECT_EQ(rounds.begin()->second, rounds.rbegin()->second);
+    EXPECT_EQ(positions, (std::set<size_t>{0, 1}));
+  }
 }
 
 TEST_F(Sweep, DryRunRunsNothing) {

@@ -71,6 +71,10 @@ TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
         EXPECT_LE(colour_off, c.hits.size() / 100) << scene << "/" << cam;
         EXPECT_FALSE(g.bound_reached);
         EXPECT_EQ(c.shadow_rays, g.shadow_rays);
+        // The same shadow rays: the light reaches the same pixels.
+        EXPECT_EQ(c.lit, g.lit) << scene << "/" << cam;
+        EXPECT_EQ(c.lit_pixels, g.lit_pixels);
+        EXPECT_GT(c.lit_pixels, 0u) << scene << "/" << cam;
         ++compared;
       }
   }

@@ -141,9 +141,10 @@ std::map<uint32_t, uint64_t> refs_by_position(const Structure& s, uint32_t level
 }
 
 TEST(CompactLayout, FrequencyOrderingIsWhatTheBufferHolds) {
-  const Graph g = reduce(7, test::GridKind::kRepeatedMirrored, 9);
   bool some_level_has_distinct_counts = false;
+  for (const test::GridKind kind : {test::GridKind::kSphereShell, test::GridKind::kRandomSparse})
   for (const Ordering o : {Ordering::kRefs, Ordering::kRefsPerWord}) {
+    const Graph g = reduce(7, kind, 9);
     EncodeOptions opt;
     opt.ordering = o;
     const Structure s = encode_ssvdag(*g.r.sym, g.in, opt);
@@ -159,7 +160,7 @@ TEST(CompactLayout, FrequencyOrderingIsWhatTheBufferHolds) {
         if (o == Ordering::kRefsPerWord && !leaf) size = ssvdag_node_halves(ssv_read16(buf, it->first));
         key.push_back(double(it->second) / size);
       }
-      EXPECT_TRUE(std::is_sorted(key.rbegin(), key.rend())) << ordering_name(o) << " level " << l + 1;
+      EXPECT_TRUE(std::is_sorted(key.rbegin(), key.rend())) << ordering_name(o) << " kind " << int(kind) << " level " << l + 1;
       if (std::adjacent_find(key.begin(), key.end(), std::not_equal_to<>()) != key.end())
         some_level_has_distinct_counts = true;
       EXPECT_EQ(refs.size(), g.r.sym->level(int(l) + 1).size()) << "level " << l + 1;
