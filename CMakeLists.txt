@@ -26,6 +26,10 @@ if(SSVDAG_SANITIZE OR SSVDAG_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    # Third-party headers whose UB clang reports (scripts/ubsan_ignorelist.txt says why).
+    add_compile_options(-fsanitize-ignorelist=${CMAKE_SOURCE_DIR}/scripts/ubsan_ignorelist.txt)
+  endif()
 endif()
 set(SSVDAG_WARNINGS -Wall -Wextra)
 if(SSVDAG_WERROR)

@@ -1,6 +1,8 @@
 #include <algorithm>
+#include <climits>
 #include <cstdio>
 #include <set>
+#include <type_traits>
 
 #include "common/atomic_file.h"
 #include "common/errors.h"
@@ -41,11 +43,31 @@ std::string RunSpec::run_id() const {
 
 namespace {
 
+// A config integer. nlohmann's get<int>() casts whatever number it holds: 1e90 is undefined
+// behaviour (found by fuzz/fuzz_sweep_config.cpp), 2^32 + 5 wraps to 5, 5.5 becomes 5. So an
+// int field must be a JSON integer that fits an int.
+int as_int(const nlohmann::json& v, const std::string& what, const std::string& origin) {
+  if (v.is_number_unsigned() ? v.get<uint64_t>() <= uint64_t(INT_MAX)
+                             : v.is_number_integer() && v.get<int64_t>() >= INT_MIN && v.get<int64_t>() <= INT_MAX)
+    return int(v.get<int64_t>());
+  throw UsageError(origin + ": " + what + " must be an integer, got " + v.dump().substr(0, 40));
+}
+// obj[key] as an int, or the fallback when absent.
+int int_value(const nlohmann::json& obj, const char* key, int fallback, const std::string& origin) {
+  if (!obj.is_object()) throw UsageError(origin + ": expected an object with '" + key + "', got " + obj.dump().substr(0, 40));
+  return obj.contains(key) ? as_int(obj.at(key), std::string("'") + key + "'", origin) : fallback;
+}
+
 template <class T>
 std::vector<T> list_of(const nlohmann::json& j, const char* key, std::vector<T> fallback, const std::string& origin) {
   if (!j.contains(key)) return fallback;
   const auto& v = j.at(key);
   if (!v.is_array() || v.empty()) throw UsageError(origin + ": '" + key + "' must be a non-empty array");
+  if constexpr (std::is_same_v<T, int>) {
+    std::vector<int> out;
+    for (const auto& e : v) out.push_back(as_int(e, std::string("'") + key + "' element", origin));
+    return out;
+  }
   try {
     return v.get<std::vector<T>>();
   } catch (const nlohmann::json::exception&) {
@@ -66,8 +88,8 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
     if (!known.count(k)) throw UsageError(origin + ": unknown field '" + k + "'");
   SweepConfig cfg;
   cfg.name = j.value("name", std::string("sweep"));
-  cfg.threads = j.value("threads", 0);
-  cfg.voxel_cache_max_levels = j.value("voxel_cache_max_levels", kMaxLevels);
+  cfg.threads = int_value(j, "threads", 0, origin);
+  cfg.voxel_cache_max_levels = int_value(j, "voxel_cache_max_levels", kMaxLevels, origin);
   std::optional<int> repeat_frames;
   if (j.contains("repeats")) {
     const auto& rp = j.at("repeats");
@@ -79,18 +101,20 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
       const auto& b = rp.at("builds");
       if (b.is_string() && b.get<std::string>() == "auto")
         cfg.repeats.builds = 0;
-      else if (b.is_number_integer() && b.get<int>() >= 1 && b.get<int>() <= 1000)
-        cfg.repeats.builds = b.get<int>();
+      else if (b.is_number_integer() && !b.is_number_unsigned() && b.get<int64_t>() >= 1 && b.get<int64_t>() <= 1000)
+        cfg.repeats.builds = int(b.get<int64_t>());
+      else if (b.is_number_unsigned() && b.get<uint64_t>() >= 1 && b.get<uint64_t>() <= 1000)
+        cfg.repeats.builds = int(b.get<uint64_t>());
       else
         throw UsageError(origin + ": repeats.builds must be \"auto\" or 1 to 1000, got " + b.dump());
     }
     if (rp.contains("frames")) {
-      const int f = rp.at("frames").get<int>();
+      const int f = as_int(rp.at("frames"), "repeats.frames", origin);
       if (f < 1 || f > 10000) throw UsageError(origin + ": repeats.frames must be 1 to 10000");
       repeat_frames = f;
     }
     cfg.repeats.warmup = rp.value("warmup", true);
-    cfg.repeats.calibrations = rp.value("calibrations", cfg.repeats.calibrations);
+    cfg.repeats.calibrations = int_value(rp, "calibrations", cfg.repeats.calibrations, origin);
     if (cfg.repeats.calibrations < 1 || cfg.repeats.calibrations > 100)
       throw UsageError(origin + ": repeats.calibrations must be 1 to 100");
   }
@@ -126,7 +150,10 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
     const auto& v = axes.at("leaf_size");
     if (!v.is_array() || v.empty()) throw UsageError(origin + ": 'leaf_size' must be a non-empty array");
     for (const auto& e : v) {
-      const std::string t = e.is_number_integer() ? std::to_string(e.get<int>()) : e.is_string() ? e.get<std::string>() : "";
+      const std::string t = e.is_number_unsigned()  ? std::to_string(e.get<uint64_t>())
+                            : e.is_number_integer() ? std::to_string(e.get<int64_t>())
+                            : e.is_string()         ? e.get<std::string>()
+                                                    : "";
       if (t == "paper")
         leaf_axis.push_back(std::nullopt);
       else if (const auto l = parse_leaf_size(t))
@@ -153,13 +180,15 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
         TraceSpec s;
         s.backend = b;
         s.camera = c;
-        s.width = t.value("width", 256);
-        s.height = t.value("height", 144);
+        s.width = int_value(t, "width", 256, origin);
+        s.height = int_value(t, "height", 144, origin);
+        if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384)
+          throw UsageError(origin + ": trace width and height must be 1 to 16384");
         // repeats.frames, or the older trace.frames (one of them, or both equal).
-        if (t.contains("frames") && repeat_frames && t.at("frames").get<int>() != *repeat_frames)
+        if (t.contains("frames") && repeat_frames && as_int(t.at("frames"), "trace.frames", origin) != *repeat_frames)
           throw UsageError(origin + ": trace.frames and repeats.frames differ; give repeats.frames only");
-        s.frames = repeat_frames.value_or(t.value("frames", TraceSpec{}.frames));
-        if (s.frames < 1 || s.frames > 10000) throw UsageError(origin + ": trace.frames must be 1 to 10000");
+        s.frames = repeat_frames.value_or(int_value(t, "frames", TraceSpec{}.frames, origin));
+        if (s.frames < 1 || s.frames > 10000) throw UsageError(origin + ": trace frames must be 1 to 10000");
         s.shadows = t.value("shadows", true);
         s.accuracy = t.value("accuracy", false) && b == "cpu";
         traces.push_back(s);
@@ -175,7 +204,7 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
         } catch (const UsageError& e) {
           throw UsageError(origin + ": trace: " + e.what());
         }
-    trace_max_levels = t.value("max_levels", kMaxLevels);
+    trace_max_levels = int_value(t, "max_levels", kMaxLevels, origin);
     trace_all_options = t.value("all_options", false);
     for (const auto& n : list_of<std::string>(t, "structures", {}, origin + " trace")) {
       const auto f = parse_format(n);
@@ -186,7 +215,7 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
   }
   int ref_max_levels = -1;
   if (j.contains("reference_storage") && !j["reference_storage"].is_null())
-    ref_max_levels = j["reference_storage"].value("max_levels", kMaxLevels);
+    ref_max_levels = int_value(j["reference_storage"], "max_levels", kMaxLevels, origin);
 
   for (const auto& scene : datasets)
     for (int l : levels)

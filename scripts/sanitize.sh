@@ -9,6 +9,10 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 bdir="$here/build-asan"
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+# clang (the fuzz build's compiler, installed by setup.sh) builds this tree in about two
+# thirds of GCC's time under the sanitizers (measured: 15.4 vs 23.7 CPU-minutes for the
+# whole run); GCC stays the fallback.
+command -v clang++ >/dev/null && launcher+=(-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++)
 # Debug: assertions on; the option adds -O1 -g1 (and Debug's -g comes first, so -g1 wins).
 cmake -S "$here" -B "$bdir" -DCMAKE_BUILD_TYPE=Debug -DSSVDAG_SANITIZE=ON -DSSVDAG_BUILD_BENCHMARKS=OFF \
   "${launcher[@]}" >/dev/null
