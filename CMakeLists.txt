@@ -91,15 +91,23 @@ if(SSVDAG_FUZZ)
   return()
 endif()
 
+# Per-stage code versions of the sweep cache key (experiments/code_version.h): hashes of
+# the voxelizer's, the reducer's and the encoders' sources, refreshed at each build.
+set(SSVDAG_CODE_VERSION_CPP ${CMAKE_BINARY_DIR}/generated/code_version_gen.cpp)
+add_custom_target(ssvdag_code_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${SSVDAG_CODE_VERSION_CPP}
+          -P ${CMAKE_SOURCE_DIR}/scripts/code_hash.cmake
+  BYPRODUCTS ${SSVDAG_CODE_VERSION_CPP})
+
 file(GLOB_RECURSE SSVDAG_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/common/*.cpp
   ${CMAKE_SOURCE_DIR}/builders/*.cpp
   ${CMAKE_SOURCE_DIR}/structures/*.cpp
   ${CMAKE_SOURCE_DIR}/raytrace/*.cpp
   ${CMAKE_SOURCE_DIR}/experiments/*.cpp)
-add_library(ssvdag_core STATIC ${SSVDAG_LIB_SOURCES} ${SSVDAG_VERSION_CPP}
+add_library(ssvdag_core STATIC ${SSVDAG_LIB_SOURCES} ${SSVDAG_VERSION_CPP} ${SSVDAG_CODE_VERSION_CPP}
   ${CMAKE_BINARY_DIR}/generated/embedded_sources.cpp)
-add_dependencies(ssvdag_core ssvdag_version)
+add_dependencies(ssvdag_core ssvdag_version ssvdag_code_version)
 target_include_directories(ssvdag_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_options(ssvdag_core PRIVATE ${SSVDAG_WARNINGS} -Wno-unused-parameter)
 target_link_libraries(ssvdag_core PUBLIC Threads::Threads glm::glm nlohmann_json::nlohmann_json
@@ -129,7 +137,8 @@ if(SSVDAG_BUILD_TESTS)
   add_executable(ssvdag_tests ${SSVDAG_TEST_SOURCES})
   target_link_libraries(ssvdag_tests PRIVATE ssvdag_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(ssvdag_tests PRIVATE
-    SSVDAG_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SSVDAG_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    SSVDAG_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SSVDAG_BINARY_DIR="${CMAKE_BINARY_DIR}"
+    SSVDAG_CMAKE_COMMAND="${CMAKE_COMMAND}")
   gtest_discover_tests(ssvdag_tests DISCOVERY_TIMEOUT 60 PROPERTIES
     ENVIRONMENT "SSVDAG_EXE=$<TARGET_FILE:ssvdag>")
   # The report generator's own tests (python3 + Debian's matplotlib).

@@ -15,6 +15,7 @@
 #include "common/errors.h"
 #include "common/machine.h"
 #include "common/version.h"
+#include "experiments/code_version.h"
 #include "experiments/reference_storage.h"
 #include "raytrace/accuracy/accuracy.h"
 #include "raytrace/accuracy/embree_scene.h"
@@ -41,9 +42,6 @@ double clock_seconds(clockid_t c) {
 double cpu_seconds() { return clock_seconds(CLOCK_PROCESS_CPUTIME_ID); }
 double thread_cpu_seconds() { return clock_seconds(CLOCK_THREAD_CPUTIME_ID); }
 
-// Bump when the voxelizer, the reducer or an encoder changes its output: cached
-// structures of another code version are never reused.
-constexpr int kBuildCodeVersion = 2;
 
 // What a cached structure is: the options that change its bytes.
 std::string cache_name(const RunSpec& r) {
@@ -573,9 +571,11 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
   for (const auto& k : order) {
     const auto& runs = groups[k];
     Scene sc = open_scene(k.first, opt.data_root);
+    // The code part of the key hashes each stage's sources (experiments/code_version.h):
+    // structures and voxels cached by other code are never reused.
     // std::string("L"), not "L" + ...: GCC 12 warns -Wrestrict on operator+(const char*, string&&)
     // (a false positive, GCC bug 105329).
-    const fs::path dir = opt.out / "cache" / (slug(k.first) + "-" + sc.key + "-v" + std::to_string(kBuildCodeVersion)) /
+    const fs::path dir = opt.out / "cache" / (slug(k.first) + "-" + sc.key + "-" + build_code_key(build_code_versions())) /
                          (std::string("L") + std::to_string(k.second));
     std::vector<RunSpec> need;
     std::set<std::string> names;
