@@ -86,9 +86,9 @@ Action add_build(CLI::App& app) {
     if (o->leaf_size != "paper") cfg.request.encode.leaf = parse_leaf_size(o->leaf_size);
     cfg.threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
     cfg.progress = !o->quiet && stderr_is_terminal();
-    BuildOutcome out = run_build(cfg);
-    write_build(o->out, out);
-    if (!o->quiet) print_table(out.record);
+    // Each structure is written as soon as it is encoded, so they are never all in memory.
+    const nlohmann::json record = build_to_dir(cfg, o->out);
+    if (!o->quiet) print_table(record);
     return int(kOk);
   };
 }

@@ -38,6 +38,14 @@ uint64_t peak_rss_bytes() {
   return uint64_t(r.ru_maxrss) * 1024;
 }
 
+uint64_t current_rss_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  uint64_t size = 0, resident = 0;
+  if (!(statm >> size >> resident)) return 0;
+  const long page = ::sysconf(_SC_PAGESIZE);
+  return page > 0 ? resident * uint64_t(page) : 0;
+}
+
 bool stderr_is_terminal() { return ::isatty(STDERR_FILENO) == 1; }
 
 }  // namespace ssv

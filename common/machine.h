@@ -15,7 +15,8 @@ struct MachineInfo {
 MachineInfo machine_info();
 nlohmann::json to_json(const MachineInfo& m);
 
-uint64_t peak_rss_bytes();  // of this process so far
+uint64_t peak_rss_bytes();     // of this process so far
+uint64_t current_rss_bytes();  // resident now (0 where /proc/self/statm cannot be read)
 bool stderr_is_terminal();
 
 }  // namespace ssv

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 
 #include "builders/mesh/scene_load.h"
 #include "builders/voxelize/voxelize.h"
@@ -80,7 +81,19 @@ std::string first_difference(const std::vector<Brick>& a, const std::vector<Bric
   return describe_mismatch(first_voxel_difference(i < a.size() ? &a[i] : nullptr, i < b.size() ? &b[i] : nullptr));
 }
 
-BuildOutcome run_build(const BuildConfig& cfg) {
+namespace {
+
+// Resident and peak memory at the end of a stage, so a record says which stage set the
+// peak (the peak is monotone: the first stage where it reaches its final value set it).
+nlohmann::json memory_mark(const char* stage) {
+  return {{"stage", stage}, {"resident_bytes", current_rss_bytes()}, {"peak_bytes", peak_rss_bytes()}};
+}
+
+// The build, handing each structure to `sink` as soon as it is encoded (with its record
+// entry already made), and returning the record. `sink_seconds` is the time spent in the
+// sink, kept out of the encode time.
+nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(Structure&&)>& sink,
+                              double* sink_seconds) {
   const auto t_all = Clock::now();
   if (cfg.threads < 1) throw UsageError("--threads must be at least 1");
   if (cfg.request.formats.empty()) throw UsageError("no structures requested");
@@ -97,6 +110,7 @@ BuildOutcome run_build(const BuildConfig& cfg) {
   } catch (const InputError& e) {
     throw InputError(scene.name + ": " + e.what());
   }
+  nlohmann::json memory = nlohmann::json::array({memory_mark("read")});
 
   t = Clock::now();
   Reducer reducer(reduce_options_for(cfg.request, cfg.levels));
@@ -111,18 +125,31 @@ BuildOutcome run_build(const BuildConfig& cfg) {
     t_sink += seconds_since(ts);
   });
   const double t_vox_total = seconds_since(t);
+  memory.push_back(memory_mark("voxelize_reduce"));
+  nlohmann::json reducer_bytes = nlohmann::json::object();
+  for (const auto& [part, bytes] : reducer.memory_use()) reducer_bytes[part] = bytes;
   t = Clock::now();
   Reducer::Result red = reducer.finish();
   const double t_reduce = t_sink + seconds_since(t);
   progress.done();
+  memory.push_back(memory_mark("reduce_finish"));
 
   t = Clock::now();
   EncodeInput in{grid, red.svo.voxels};
-  BuildOutcome out;
-  out.structures = encode_all_consuming(red, in, cfg.request);
-  const double t_encode = seconds_since(t);
+  nlohmann::json st = nlohmann::json::object();
+  double t_out = 0;
+  encode_each_consuming(red, in, cfg.request, [&](size_t, Structure&& s) {
+    const std::string name = format_name(s.info().format);
+    st[name] = structure_json(s);
+    memory.push_back(memory_mark(("encode_" + name).c_str()));
+    const auto ts = Clock::now();
+    sink(std::move(s));
+    t_out += seconds_since(ts);
+  });
+  const double t_encode = seconds_since(t) - t_out;
+  if (sink_seconds) *sink_seconds = t_out;
 
-  nlohmann::json& j = out.record;
+  nlohmann::json j;
   j["schema_version"] = kBuildSchemaVersion;
   j["tool"] = {{"name", "ssvdag"}, {"version", project_version()}, {"git_revision", git_revision()}};
   j["machine"] = to_json(machine_info());
@@ -152,17 +179,25 @@ BuildOutcome run_build(const BuildConfig& cfg) {
   // The SVO's node counts are always known, even when its bytes were not requested.
   j["svo_nodes_per_level"] = red.svo.nodes_per_level;
   j["svo_nodes"] = red.svo.total();
-  nlohmann::json st = nlohmann::json::object();
-  for (const Structure& s : out.structures) st[format_name(s.info().format)] = structure_json(s);
   j["structures"] = st;
   j["voxelizer"] = {{"bricks", vs.bricks}, {"chunks", vs.chunks}, {"bin_entries", vs.bin_entries}};
   j["timings_s"] = {{"read", t_read},
                     {"voxelize", t_vox_total - t_sink},
                     {"reduce", t_reduce},
                     {"encode", t_encode},
-                    {"total", seconds_since(t_all)}};
-  j["throughput_voxels_per_s"] = double(red.svo.voxels) / std::max(1e-9, seconds_since(t_all));
+                    {"total", seconds_since(t_all) - t_out}};
+  j["throughput_voxels_per_s"] = double(red.svo.voxels) / std::max(1e-9, seconds_since(t_all) - t_out);
+  j["memory_by_stage"] = memory;
+  j["reducer_bytes"] = reducer_bytes;  // before the reducer's finish
   j["peak_rss_bytes"] = peak_rss_bytes();
+  return j;
+}
+
+}  // namespace
+
+BuildOutcome run_build(const BuildConfig& cfg) {
+  BuildOutcome out;
+  out.record = run_build_each(cfg, [&](Structure&& s) { out.structures.push_back(std::move(s)); }, nullptr);
   return out;
 }
 
@@ -181,6 +216,32 @@ void write_build(const std::filesystem::path& dir, BuildOutcome& outcome) {
     outcome.record["timings_s"]["write"] = seconds_since(t);
     outcome.record["peak_rss_bytes"] = peak_rss_bytes();
     write_file_atomic(dir / "build.json", outcome.record.dump(2) + "\n");
+  } catch (...) {
+    for (const auto& p : written) std::filesystem::remove(p, ec);
+    throw;
+  }
+}
+
+nlohmann::json build_to_dir(const BuildConfig& cfg, const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(dir.string() + ": cannot create directory: " + ec.message());
+  std::vector<std::filesystem::path> written;
+  try {
+    double t_write = 0;
+    nlohmann::json rec = run_build_each(
+        cfg,
+        [&](Structure&& s) {
+          const Structure held = std::move(s);  // dropped when this returns
+          const auto p = dir / structure_file_name(held.info().format);
+          write_structure(p, held);
+          written.push_back(p);
+        },
+        &t_write);
+    rec["timings_s"]["write"] = t_write;
+    rec["peak_rss_bytes"] = peak_rss_bytes();
+    write_file_atomic(dir / "build.json", rec.dump(2) + "\n");
+    return rec;
   } catch (...) {
     for (const auto& p : written) std::filesystem::remove(p, ec);
     throw;

@@ -30,11 +30,17 @@ struct BuildOutcome {
   std::vector<Structure> structures;
 };
 
+// Every structure is kept in the outcome (a caller that checks or traces them).
 BuildOutcome run_build(const BuildConfig& cfg);
 
 // Writes <format>.ssv for each structure and build.json (last), each atomically. On a
 // failure, files this call wrote are removed again.
 void write_build(const std::filesystem::path& dir, BuildOutcome& outcome);
+
+// run_build + write_build in one, holding one structure at a time: each is written the
+// moment it is encoded and then dropped. Same files, same record. On a failure, files this
+// call wrote are removed again. Returns the record.
+nlohmann::json build_to_dir(const BuildConfig& cfg, const std::filesystem::path& dir);
 
 struct VerifyItem {
   Format format;

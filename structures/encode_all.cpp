@@ -19,9 +19,10 @@ ReduceOptions reduce_options_for(const StructureRequest& req, int levels) {
   return o;
 }
 
-std::vector<Structure> encode_all_consuming(Reducer::Result& r, const EncodeInput& in, const StructureRequest& req) {
+void encode_each_consuming(Reducer::Result& r, const EncodeInput& in, const StructureRequest& req,
+                           const std::function<void(size_t, Structure&&)>& sink) {
   // Graph by graph: the formats of the plain graph, then the tree, then the symmetric
-  // graph, then the SVO; results are put back in request order.
+  // graph, then the SVO.
   auto uses = [](Format f) {
     switch (f) {
       case Format::kSvdag:
@@ -33,19 +34,24 @@ std::vector<Structure> encode_all_consuming(Reducer::Result& r, const EncodeInpu
     }
     return 3;
   };
-  std::vector<std::optional<Structure>> slots(req.formats.size());
   for (int g = 0; g < 4; ++g) {
     for (size_t i = 0; i < req.formats.size(); ++i) {
       if (uses(req.formats[i]) != g) continue;
       StructureRequest one = req;
       one.formats = {req.formats[i]};
-      slots[i] = std::move(encode_all(r, in, one).front());
+      sink(i, std::move(encode_all(r, in, one).front()));
     }
     if (g == 0) r.plain.reset();
     if (g == 1) r.tree.reset();
     if (g == 2) r.sym.reset();
     if (g == 3) r.svo_stream.reset();
   }
+}
+
+std::vector<Structure> encode_all_consuming(Reducer::Result& r, const EncodeInput& in, const StructureRequest& req) {
+  // Results are put back in request order.
+  std::vector<std::optional<Structure>> slots(req.formats.size());
+  encode_each_consuming(r, in, req, [&](size_t i, Structure&& s) { slots[i] = std::move(s); });
   std::vector<Structure> out;
   for (auto& s : slots) out.push_back(std::move(*s));
   return out;

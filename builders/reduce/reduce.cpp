@@ -94,6 +94,8 @@ class NodeTable {
     return id;
   }
 
+  uint64_t bytes() const { return slots_.capacity() * sizeof(uint64_t); }
+
   // The id of the record key[0..n) in `level`, or -1 when it is not there.
   int64_t find(const DagLevel& level, const uint32_t* key, size_t n) const {
     size_t i;
@@ -156,6 +158,7 @@ class BrickCache {
     }
   }
   uint64_t value(size_t slot) const { return vals_[slot]; }
+  uint64_t bytes() const { return (keys_.capacity() + vals_.capacity()) * sizeof(uint64_t); }
   void insert(size_t slot, uint64_t key, uint64_t value) {
     keys_[slot] = key;
     vals_[slot] = value;
@@ -245,6 +248,26 @@ class Reducer::Builder {
 
   std::vector<DagLevel>& levels() { return lv_; }
   ChildRef root() const { return root_; }
+
+  void add_memory_use(const std::string& who, std::vector<std::pair<std::string, uint64_t>>& out) const {
+    auto level_bytes = [](const std::vector<DagLevel>& lvs) {
+      uint64_t b = 0;
+      for (const DagLevel& l : lvs)
+        b += l.words.capacity() * 4 + l.first.capacity() * 4 + l.stabilizer.capacity() + l.refs.capacity() * 4;
+      return b;
+    };
+    auto table_bytes = [](const std::vector<NodeTable>& ts) {
+      uint64_t b = 0;
+      for (const NodeTable& t : ts) b += t.bytes();
+      return b;
+    };
+    out.push_back({who + ".graph", level_bytes(lv_)});
+    out.push_back({who + ".tables", table_bytes(tables_)});
+    out.push_back({who + ".brick_cache", cache_.bytes()});
+    uint64_t seen = level_bytes(seen_) + table_bytes(seen_tables_);
+    for (const auto& r : seen_result_) seen += r.capacity() * sizeof(ChildRef);
+    if (!seen_.empty()) out.push_back({who + ".symvox_seen", seen});
+  }
 
  private:
   ChildRef brick_generic(uint64_t bits) {
@@ -578,6 +601,14 @@ void Reducer::consume(std::span<const Brick> bricks) {
   if (plain_) plain_->consume(bricks);
   if (sym_) sym_->consume(bricks);
   if (tree_) tree_->consume(bricks);
+}
+
+std::vector<std::pair<std::string, uint64_t>> Reducer::memory_use() const {
+  std::vector<std::pair<std::string, uint64_t>> out;
+  if (plain_) plain_->add_memory_use("plain", out);
+  if (sym_) sym_->add_memory_use("sym", out);
+  if (tree_) tree_->add_memory_use("tree", out);
+  return out;
 }
 
 template <bool Sym>

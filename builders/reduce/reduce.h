@@ -9,6 +9,8 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "builders/reduce/dag.h"
@@ -67,6 +69,10 @@ class Reducer {
     std::optional<SvoStream> svo_stream;
     std::optional<PlainDag> tree;  // every node distinct: the SVO with pointers
   };
+  // Bytes the reduction holds now (vector capacities), per builder and part: where a
+  // large build's memory goes ("plain.graph", "plain.tables", "sym.brick_cache", ...).
+  std::vector<std::pair<std::string, uint64_t>> memory_use() const;
+
   // Closes the open nodes and computes reference counts. Throws InputError when no voxel
   // was consumed.
   Result finish();
