@@ -67,7 +67,7 @@ Action add_accuracy(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "accuracy", "Depth and hit accuracy of the voxel tracer against the exact mesh (Embree), and both trace times");
   struct Opts {
-    std::string input, levels, structure = "ssvdag", camera = "overview", views, data_root, embree = "single";
+    std::string input, levels, structure = "ssvdag", camera = "overview", views, data_root, embree = "single", hits_csv;
     int width = 320, height = 200, frames = 5, threads = 0;
     bool json = false;
   };
@@ -85,6 +85,8 @@ Action add_accuracy(CLI::App& app) {
   sub->add_option("--embree", o->embree, "Embree ray submission: single (rtcIntersect1) or packet16 (rtcIntersect16)")
       ->check(CLI::IsMember({"single", "packet16"}));
   sub->add_option("--data-root", o->data_root, "Where relative mesh paths are looked up (default $SSVDAG_DATA or ../shared/data/meshes)");
+  sub->add_option("--hits-csv", o->hits_csv,
+                  "Write one CSV row per pixel (voxel and mesh t, mesh normal and hit point) to PREFIX-L<level>.csv");
   sub->add_flag("--json", o->json, "Print one JSON record per level instead of the table");
   return [o]() {
     const auto levels = parse_levels(o->levels);
@@ -103,6 +105,7 @@ Action add_accuracy(CLI::App& app) {
     const TriangleSoup soup = load_scene(o->input, default_data_root(o->data_root), &info);
     if (!o->json) print_header(o->input, soup.triangle_count(), req, format_name(*format));
     for (int l : levels) {
+      if (!o->hits_csv.empty()) req.hits_csv = o->hits_csv + "-L" + std::to_string(l) + ".csv";
       const AccuracyLevel r = run_accuracy_level(soup, l, *format, req, req.threads);
       if (r.result.bound_reached) throw Error("a ray reached the traversal's iteration bound (a tracer bug)");
       if (o->json) {

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 
 #include "builders/voxelize/voxelize.h"
+#include "common/atomic_file.h"
 #include "common/errors.h"
 #include "raytrace/render/render.h"
 #include "structures/encode_all.h"
@@ -39,12 +42,42 @@ nlohmann::json stats_json(const DepthErrorStats& s) {
   return {{"mean", s.mean}, {"signed_mean", s.signed_mean}, {"median", s.median}, {"p99", s.p99}, {"max", s.max}};
 }
 
+// One row per pixel: what an analysis of where the depth error comes from needs (the mesh
+// hit point gives the plane a pixel sees and its offset inside its voxel).
+void write_hits_csv(const std::string& path, std::span<const SsvRay> rays, std::span<const SsvHit> hits,
+                    std::span<const float> mesh_t, std::span<const std::array<float, 3>> normals, size_t width) {
+  write_file_atomic_streamed(path, [&](const ChunkWriter& out) {
+    std::string buf = "x,y,t_voxel,t_mesh,dir_length,dir_x,dir_y,dir_z,mesh_nx,mesh_ny,mesh_nz,mesh_hit_x,mesh_hit_y,mesh_hit_z\n";
+    char line[320];
+    for (size_t i = 0; i < rays.size(); ++i) {
+      const SsvRay& r = rays[i];
+      const double len = std::sqrt(double(r.dx) * r.dx + double(r.dy) * r.dy + double(r.dz) * r.dz);
+      const bool m = std::isfinite(mesh_t[i]);
+      const double t = m ? double(mesh_t[i]) : 0.0;
+      std::snprintf(line, sizeof line, "%zu,%zu,%.9g,%.9g,%.9g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.9g,%.9g,%.9g\n", i % width,
+                    i / width, hits[i].hit ? double(hits[i].t) : -1.0, m ? t : -1.0, len, r.dx / len, r.dy / len,
+                    r.dz / len, double(normals[i][0]),
+                    double(normals[i][1]), double(normals[i][2]), m ? r.ox + t * r.dx : 0.0, m ? r.oy + t * r.dy : 0.0,
+                    m ? r.oz + t * r.dz : 0.0);
+      buf += line;
+      if (buf.size() > (1u << 20)) {
+        out(buf);
+        buf.clear();
+      }
+    }
+    out(buf);
+  });
+}
+
 }  // namespace
 
 HitComparison compare_hits(std::span<const SsvRay> rays, std::span<const SsvHit> voxel, std::span<const float> mesh_t,
-                           double diagonal_voxels) {
-  if (voxel.size() != rays.size() || mesh_t.size() != rays.size())
+                           double diagonal_voxels, std::span<const std::array<float, 3>> mesh_normal) {
+  if (voxel.size() != rays.size() || mesh_t.size() != rays.size() ||
+      (!mesh_normal.empty() && mesh_normal.size() != rays.size()))
     throw UsageError("compare_hits: rays, voxel hits and mesh hits differ in number");
+  std::vector<double> within, beyond, bound;
+  double within_sum = 0, beyond_sum = 0;
   HitComparison c;
   c.pixels = rays.size();
   c.diagonal_voxels = diagonal_voxels;
@@ -60,6 +93,18 @@ HitComparison compare_hits(std::span<const SsvRay> rays, std::span<const SsvHit>
       const double e = (double(voxel[i].t) - double(mesh_t[i])) * len;
       signed_sum += e;
       abs_err.push_back(std::fabs(e));
+      if (!mesh_normal.empty()) {
+        const auto& n = mesh_normal[i];
+        const double cos = std::fabs(double(n[0]) * r.dx + double(n[1]) * r.dy + double(n[2]) * r.dz) / len;
+        const double l1 = std::fabs(double(n[0])) + std::fabs(double(n[1])) + std::fabs(double(n[2]));
+        if (l1 > 0) {
+          const double b = cos > 0 ? l1 / cos : std::numeric_limits<double>::infinity();
+          // 1e-3 voxels: the float rounding of both t's, far below any geometric cause.
+          (std::fabs(e) <= b + 1e-3 ? within : beyond).push_back(std::fabs(e));
+          (std::fabs(e) <= b + 1e-3 ? within_sum : beyond_sum) += std::fabs(e);
+          if (std::isfinite(b)) bound.push_back(b);
+        }
+      }
     } else if (v) {
       ++c.voxel_only;
     } else if (m) {
@@ -70,6 +115,13 @@ HitComparison compare_hits(std::span<const SsvRay> rays, std::span<const SsvHit>
   }
   c.voxels = stats_of(abs_err, signed_sum);
   c.diagonal = diagonal_voxels > 0 ? scaled(c.voxels, 1.0 / diagonal_voxels) : DepthErrorStats{};
+  c.bound.within = within.size();
+  c.bound.beyond = beyond.size();
+  c.bound.within_voxels = stats_of(within, -within_sum);
+  c.bound.beyond_voxels = stats_of(beyond, -beyond_sum);
+  c.bound.bound_voxels = stats_of(bound, 0);
+  c.bound.beyond_diagonal = diagonal_voxels > 0 ? scaled(c.bound.beyond_voxels, 1.0 / diagonal_voxels) : DepthErrorStats{};
+  c.bound.beyond_error_share = within_sum + beyond_sum > 0 ? beyond_sum / (within_sum + beyond_sum) : 0.0;
   return c;
 }
 
@@ -105,7 +157,11 @@ AccuracyResult measure_accuracy(const Structure& s, const EmbreeScene& mesh, dou
     r.max_iterations = std::max<uint64_t>(r.max_iterations, h.iterations);
     r.bound_reached |= h.bound_reached != 0;
   }
-  r.cmp = compare_hits(rays, hits, mesh_t, diagonal_voxels);
+  // The normals come from one more, untimed, pass; its t's are the timed passes' t's.
+  std::vector<std::array<float, 3>> normals(rays.size());
+  mesh.intersect_with_normals(rays, mesh_t, normals, threads, size_t(req.width));
+  r.cmp = compare_hits(rays, hits, mesh_t, diagonal_voxels, normals);
+  if (!req.hits_csv.empty()) write_hits_csv(req.hits_csv, rays, hits, mesh_t, normals, size_t(req.width));
   return r;
 }
 
@@ -159,6 +215,16 @@ nlohmann::json accuracy_json(const std::string& scene, const AccuracyLevel& leve
           {"diagonal_voxels", c.diagonal_voxels},
           {"depth_error_voxels", stats_json(c.voxels)},
           {"depth_error_diagonal", stats_json(c.diagonal)},
+          {"planar_bound",
+           {{"rule", "voxel hit at most |n|_1/|n.d| voxels before the mesh hit (n: its triangle's unit normal)"},
+            {"within", c.bound.within},
+            {"beyond", c.bound.beyond},
+            {"beyond_share", c.bound.beyond_share()},
+            {"beyond_error_share", c.bound.beyond_error_share},
+            {"bound_voxels", stats_json(c.bound.bound_voxels)},
+            {"within_voxels", stats_json(c.bound.within_voxels)},
+            {"beyond_voxels", stats_json(c.bound.beyond_voxels)},
+            {"beyond_diagonal", stats_json(c.bound.beyond_diagonal)}}},
           {"clock", "steady_clock"},
           {"voxel_frame_seconds", r.voxel_frame_seconds},
           {"mesh_frame_seconds", r.mesh_frame_seconds},

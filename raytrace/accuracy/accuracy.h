@@ -8,6 +8,7 @@
 // scene-diagonal units, comparable across resolutions. The voxel surface is conservative
 // (every voxel touching a triangle is set), so the voxel hit is usually slightly before
 // the mesh hit: the signed error t_voxel - t_mesh is mostly negative.
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -30,18 +31,38 @@ struct DepthErrorStats {
   double max = 0;
 };
 
+// Where a depth error comes from, given the normal n (unit) of the mesh triangle the ray
+// hits. A conservative voxel set holds every voxel the triangle touches, and such a voxel
+// lies within |n|_1 voxels of the triangle's plane (|n.(c - p)| <= |n|_1 / 2 for its
+// centre c), so a voxel hit caused by that surface is at most |n|_1 / |n.d| voxels before
+// the mesh hit (d: the unit ray direction): the planar bound. An error past it means the
+// first voxel was set by other geometry (a neighbouring surface nearer than a voxel, an
+// edge, a thin gap closed by the voxels, a degenerate triangle Embree cannot hit): an
+// error of the scene's geometry, fixed in scene units, so it grows with the resolution
+// in voxel units.
+struct BoundSplit {
+  uint64_t within = 0, beyond = 0;  // pixels hit by both tracers, with a normal
+  DepthErrorStats within_voxels, beyond_voxels, bound_voxels;  // the bound itself too
+  DepthErrorStats beyond_diagonal;
+  double beyond_share() const { return within + beyond ? double(beyond) / double(within + beyond) : 0.0; }
+  // Share of the summed absolute error that the pixels past the bound carry.
+  double beyond_error_share = 0;
+};
+
 struct HitComparison {
   uint64_t pixels = 0, both_hit = 0, both_miss = 0, voxel_only = 0, mesh_only = 0;
   DepthErrorStats voxels;    // in voxel units
   DepthErrorStats diagonal;  // in units of the mesh bounding-box diagonal
+  BoundSplit bound;          // empty unless compare_hits was given normals
   double diagonal_voxels = 0;  // that diagonal, in voxel units
   // Share of pixels where both hit or both miss.
   double agreement() const { return pixels ? double(both_hit + both_miss) / double(pixels) : 0.0; }
 };
 
 // Compares the voxel hits with the mesh hit parameters (+inf: miss) of the same rays.
+// mesh_normal (optional, same size): the unit normal of each mesh hit, for BoundSplit.
 HitComparison compare_hits(std::span<const SsvRay> rays, std::span<const SsvHit> voxel, std::span<const float> mesh_t,
-                           double diagonal_voxels);
+                           double diagonal_voxels, std::span<const std::array<float, 3>> mesh_normal = {});
 
 // The mesh bounding-box diagonal in the grid's voxel units.
 double mesh_diagonal_voxels(const TriangleSoup& soup, const GridSpec& grid);
@@ -52,6 +73,9 @@ struct AccuracyRequest {
   int frames = 5;   // each tracer traces every ray this many times; times are medians
   int threads = 1;
   EmbreeMode embree_mode = EmbreeMode::kSingle;
+  // When set, one CSV row per pixel (voxel and mesh t, mesh normal and hit point) is
+  // written there, atomically (raytrace/accuracy/accuracy_hits.py reads it).
+  std::string hits_csv;
 };
 
 struct AccuracyResult {

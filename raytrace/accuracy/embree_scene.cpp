@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <thread>
 
@@ -163,6 +164,37 @@ void EmbreeScene::intersect(std::span<const SsvRay> rays, std::span<float> t_out
                       }
                     });
   }
+}
+
+void EmbreeScene::intersect_with_normals(std::span<const SsvRay> rays, std::span<float> t_out,
+                                         std::span<std::array<float, 3>> normal_out, int threads, size_t chunk) const {
+  if (t_out.size() != rays.size() || normal_out.size() != rays.size())
+    throw UsageError("EmbreeScene::intersect_with_normals: output size differs from the ray count");
+  const RTCScene scene = impl_->scene;
+  const float inf = std::numeric_limits<float>::infinity();
+  parallel_chunks(rays.size(), chunk, std::max(threads, 1), [&](size_t b, size_t e) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (size_t i = b; i < e; ++i) {
+      const SsvRay& r = rays[i];
+      RTCRayHit rh{};
+      rh.ray.org_x = r.ox, rh.ray.org_y = r.oy, rh.ray.org_z = r.oz;
+      rh.ray.dir_x = r.dx, rh.ray.dir_y = r.dy, rh.ray.dir_z = r.dz;
+      rh.ray.tnear = 0.0f;
+      rh.ray.tfar = r.tmax;
+      rh.ray.mask = 0xFFFFFFFFu;
+      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene, &ctx, &rh);
+      const bool hit = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+      t_out[i] = hit ? rh.ray.tfar : inf;
+      const double len = std::sqrt(double(rh.hit.Ng_x) * rh.hit.Ng_x + double(rh.hit.Ng_y) * rh.hit.Ng_y +
+                                   double(rh.hit.Ng_z) * rh.hit.Ng_z);
+      normal_out[i] = hit && len > 0 ? std::array<float, 3>{float(rh.hit.Ng_x / len), float(rh.hit.Ng_y / len),
+                                                            float(rh.hit.Ng_z / len)}
+                                     : std::array<float, 3>{0, 0, 0};
+    }
+  });
 }
 
 std::vector<float> EmbreeScene::intersect(std::span<const SsvRay> rays, int threads, size_t chunk,

@@ -3,6 +3,7 @@
 // (voxel cell i spans [i, i+1) per axis), so that an SsvRay means the same line to Embree
 // as to the voxel tracer and both report hits as the same ray parameter t. The mesh is
 // the reference the voxel tracer's accuracy is measured against.
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -39,6 +40,11 @@ class EmbreeScene {
                  EmbreeMode mode = EmbreeMode::kSingle) const;
   std::vector<float> intersect(std::span<const SsvRay> rays, int threads, size_t chunk = 1024,
                                EmbreeMode mode = EmbreeMode::kSingle) const;
+  // As intersect (single rays), and the geometric normal of each hit triangle, unit length,
+  // in grid space ({0,0,0} for a miss): what the accuracy classification needs to tell a
+  // quantisation error of the hit surface from a hit on other geometry. Not timed.
+  void intersect_with_normals(std::span<const SsvRay> rays, std::span<float> t_out,
+                              std::span<std::array<float, 3>> normal_out, int threads, size_t chunk = 1024) const;
 
   uint64_t triangles() const { return triangles_; }
   double build_seconds() const { return build_seconds_; }  // steady clock, commit included

@@ -3,10 +3,14 @@
 // everywhere; plus the Embree scene's own geometry and the comparison's bookkeeping.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -16,6 +20,7 @@
 #include "builders/mesh/scene_load.h"
 #include "raytrace/accuracy/accuracy.h"
 #include "raytrace/accuracy/embree_scene.h"
+#include "common/errors.h"
 
 namespace ssv {
 namespace {
@@ -83,6 +88,39 @@ TEST(Accuracy, CompareHitsCountsAndMeasuresAlongTheRay) {
   EXPECT_NEAR(c.voxels.max, 0.5, 1e-5);
   EXPECT_NEAR(c.voxels.p99, 0.5, 1e-5);
   EXPECT_NEAR(c.diagonal.mean, 0.05, 1e-6);
+}
+
+// The planar bound split: a ray along -z (|d| = 2) onto a floor with normal +z has the
+// bound |n|_1 / |n.d| = 1 voxel; onto a 45-degree surface (n = (0, s, s), s = 1/sqrt 2)
+// the bound is sqrt 2 / s = 2 voxels. Errors up to the bound are quantisation of the
+// surface hit; one past it was set by other geometry.
+TEST(Accuracy, CompareHitsSplitsErrorsAtThePlanarBound) {
+  const float s = float(1.0 / std::sqrt(2.0));
+  std::vector<SsvRay> rays(5, grid_ray(0, 0, 10, 0, 0, -2));
+  std::vector<SsvHit> v(5);
+  for (auto& h : v) h = SsvHit{};
+  std::vector<float> m = {4.0f, 4.0f, 4.0f, 4.0f, 4.0f};
+  std::vector<std::array<float, 3>> n = {{0, 0, 1}, {0, 0, 1}, {0, s, s}, {0, s, s}, {0, 0, 0}};
+  v[0].hit = 1, v[0].t = 3.75f;  // 0.5 voxels before the floor: within its bound of 1
+  v[1].hit = 1, v[1].t = 2.5f;   // 3 voxels before: other geometry
+  v[2].hit = 1, v[2].t = 3.25f;  // 1.5 voxels before the slope: within its bound of 2
+  v[3].hit = 1, v[3].t = 2.75f;  // 2.5 voxels: past it
+  v[4].hit = 1, v[4].t = 3.0f;   // no normal (a degenerate triangle): in neither share
+  const HitComparison c = compare_hits(rays, v, m, 100.0, n);
+  EXPECT_EQ(c.both_hit, 5u);
+  EXPECT_EQ(c.bound.within, 2u);
+  EXPECT_EQ(c.bound.beyond, 2u);
+  EXPECT_DOUBLE_EQ(c.bound.beyond_share(), 0.5);
+  EXPECT_NEAR(c.bound.within_voxels.mean, 1.0, 1e-5);   // (0.5 + 1.5) / 2
+  EXPECT_NEAR(c.bound.beyond_voxels.mean, 2.75, 1e-5);  // (3 + 2.5) / 2
+  EXPECT_NEAR(c.bound.beyond_voxels.max, 3.0, 1e-5);
+  EXPECT_NEAR(c.bound.bound_voxels.mean, 1.5, 1e-5);    // bounds 1, 1, 2, 2
+  EXPECT_NEAR(c.bound.beyond_diagonal.mean, 0.0275, 1e-6);
+  EXPECT_NEAR(c.bound.beyond_error_share, 5.5 / 7.5, 1e-6);
+  // Without normals there is no split.
+  const HitComparison none = compare_hits(rays, v, m, 100.0);
+  EXPECT_EQ(none.bound.within + none.bound.beyond, 0u);
+  EXPECT_THROW(compare_hits(rays, v, m, 100.0, std::span(n).first(3)), UsageError);
 }
 
 // proc:statue at levels 6..9: the voxel surface is within about a voxel of the mesh, so
@@ -159,10 +197,53 @@ TEST(AccuracyCli, OneJsonRecordPerLevel) {
     EXPECT_GT(j["mesh_rays_per_second"].get<double>(), 0);
     EXPECT_GT(j["voxel_over_mesh_time"].get<double>(), 0);
   }
+  // Every record says how its errors split at the planar bound.
+  for (const auto& j : recs) {
+    const auto& b = j["planar_bound"];
+    EXPECT_LE(b["within"].get<uint64_t>() + b["beyond"].get<uint64_t>(), j["both_hit"].get<uint64_t>());
+    EXPECT_GT(b["within"].get<uint64_t>(), 0u);
+    EXPECT_GE(b["beyond_share"].get<double>(), 0.0);
+    EXPECT_LE(b["beyond_share"].get<double>(), 1.0);
+  }
   EXPECT_EQ(run_exe("accuracy proc:statue --levels 5 --structure svo").first, 2);
   EXPECT_EQ(run_exe("accuracy proc:statue --levels 5,x").first, 2);
   EXPECT_EQ(run_exe("accuracy proc:statue --levels 5 --camera nowhere").first, 2);
   EXPECT_EQ(run_exe("accuracy proc:nothing --levels 5").first, 3);
+}
+
+// --hits-csv: one row per pixel per level, with the header accuracy_hits.py reads, and the
+// rows' hits agreeing with the record's counts.
+TEST(AccuracyCli, HitsCsvHasOneRowPerPixelPerLevel) {
+  const std::string prefix = (std::filesystem::temp_directory_path() /
+                              ("ssvdag-hits-" + std::to_string(::getpid()))).string();
+  const auto [code, out] = run_exe("accuracy proc:statue --levels 5,6 --width 20 --height 10 --frames 1 --threads 2 "
+                                   "--camera closeup --json --hits-csv " + prefix);
+  ASSERT_EQ(code, 0) << out;
+  std::istringstream lines(out);
+  for (int l = 5; l <= 6; ++l) {
+    std::string rec_line;
+    ASSERT_TRUE(std::getline(lines, rec_line));
+    const auto rec = nlohmann::json::parse(rec_line);
+    const std::string path = prefix + "-L" + std::to_string(l) + ".csv";
+    std::ifstream f(path);
+    ASSERT_TRUE(f) << path;
+    std::string header;
+    std::getline(f, header);
+    EXPECT_EQ(header, "x,y,t_voxel,t_mesh,dir_length,dir_x,dir_y,dir_z,mesh_nx,mesh_ny,mesh_nz,mesh_hit_x,mesh_hit_y,mesh_hit_z");
+    uint64_t rows = 0, both = 0;
+    for (std::string row; std::getline(f, row); ++rows) {
+      std::istringstream cells(row);
+      std::vector<double> v;
+      for (std::string cell; std::getline(cells, cell, ',');) v.push_back(std::stod(cell));
+      ASSERT_EQ(v.size(), 14u) << row;
+      EXPECT_EQ(v[0], double(rows % 20));
+      EXPECT_EQ(v[1], double(rows / 20));
+      if (v[2] >= 0 && v[3] >= 0) ++both;
+    }
+    EXPECT_EQ(rows, 200u);
+    EXPECT_EQ(both, rec["both_hit"].get<uint64_t>());
+    std::filesystem::remove(path);
+  }
 }
 
 }  // namespace
