@@ -19,16 +19,16 @@ by experiments/paper_tables_from_csv.py). Needs python3 and, for the plots, matp
 """
 import argparse
 import json
-import math
 import os
-import re
 import statistics
 import sys
 from collections import OrderedDict, defaultdict
 
 from report_records import *  # noqa: F401,F403  (records, helpers, paper tables)
 from report_tables import headline, index, paper_cells, plain, provenance, table1, table2, variants, write_tables
+import report_accuracy
 import report_bench
+import report_plots
 from report_stats import HAVE_SCIPY, interval_text, median_ci, paired, paired_ratio, significance_text
 
 
@@ -654,63 +654,8 @@ class Report:
         self.summary["paper_fps"] = out
 
     # ------------------------------------------------------------------ accuracy
-    @staticmethod
-    def acc_stat(a, unit, stat):
-        v = num(get(a, f"depth_error_{unit}", stat))
-        if v is None:
-            v = num(a.get(f"depth_error_{unit}_{stat}"))
-        if v is None:
-            v = num(a.get(f"depth_error_{stat}_{unit}"))
-        return v
-
-    @staticmethod
-    def acc_time(r):
-        a = r.accuracy
-        for k in ("voxel_seconds", "trace_seconds", "trace_time_s", "voxel_trace_seconds"):
-            if pos(a.get(k)):
-                return pos(a.get(k))
-        return r.frame_seconds() if r.trace else None
-
     def accuracy(self):
-        self.add("## Accuracy against time", "")
-        acc = [r for r in self.runs if r.accuracy]
-        if not acc:
-            self.add("No record carries an `accuracy` object.", "")
-            self.note_missing("accuracy (no accuracy table, no depth-error plot)")
-            self.summary["accuracy"] = []
-            return
-        rows, out = [], []
-        for r in sorted(acc, key=lambda r: (r.scene, r.res or 0, sort_struct(r.structure), r.camera() or "")):
-            a = r.accuracy
-            agree = num(a.get("agreement"))
-            if agree is None:
-                agree = num(a.get("hit_agreement"))
-            row = OrderedDict(scene=r.scene, resolution=r.res, structure=r.structure, options=r.label(),
-                              camera=r.camera(), pixels=num(a.get("pixels")), agreement=agree)
-            for unit in ("voxels", "diagonal"):
-                for stat in ("mean", "p99", "max"):
-                    row[f"depth_error_{unit}_{stat}"] = self.acc_stat(a, unit, stat)
-            row["trace_seconds"] = self.acc_time(r)
-            row["mesh_seconds"] = pos(a.get("mesh_seconds"))
-            row["voxel_over_mesh_time"] = num(a.get("voxel_over_mesh_time")) or ratio(row["trace_seconds"],
-                                                                                     row["mesh_seconds"])
-            out.append(row)
-            rows.append([r.scene, res_label(r.res), r.label(), r.camera() or "-", fint(row["pixels"]),
-                         ffix(agree, 4)] +
-                        [N(row[f"depth_error_voxels_{s}"]) for s in ("mean", "p99", "max")] +
-                        [N(row[f"depth_error_diagonal_{s}"]) for s in ("mean", "p99", "max")] +
-                        [N(ms(row["trace_seconds"])), N(ms(row["mesh_seconds"])), ffix(row["voxel_over_mesh_time"], 2)])
-        self.add(md_table(["scene", "res", "structure", "camera", "pixels", "hit agreement", "err mean vox",
-                           "err p99 vox", "err max vox", "err mean diag", "err p99 diag", "err max diag",
-                           "voxel trace ms", "mesh trace ms", "voxel/mesh time"], rows, "llll" + "r" * 11), "")
-        self.prov(acc)
-        self.add("Depth error: abs(t_voxel - t_mesh) along the ray against the exact mesh, in voxels and in units "
-                 "of the mesh bounding-box diagonal; hit agreement: share of pixels where both hit or both miss.",
-                 "")
-        if not any(row["trace_seconds"] for row in out):
-            self.note_missing("accuracy trace time (no depth-error plot)")
-        self.summary["accuracy"] = out
-        self.plot_accuracy(out)
+        report_accuracy.accuracy(self)
 
     # ------------------------------------------------------------------ bench
     def bench(self, path, explicit):
@@ -750,110 +695,11 @@ class Report:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.02, 0.5))
 
-    def plot_memory(self, scene, ress, structs, sr, refs, ref_rows, vox):
-        plt = self.pyplot()
-        if plt is None:
-            return
-        series = []
-        for s in structs:
-            pts = [(res, sr[(scene, res, s)]) for res in ress if (scene, res, s) in sr]
-            series.append((PAPER_NAME.get(s, s.upper()), "-",
-                           [(res, r.mib, r.bpv) for res, r in pts if r.mib and r.mib > 0]))
-        for key, name in ref_rows:
-            pts = []
-            for res in ress:
-                v = refs.get((scene, res))
-                bpv = num(v[0].get(key)) if v else None
-                voxels = (v[1] if v and v[1] else vox[res]) if v else None
-                if bpv and voxels:
-                    pts.append((res, bpv * voxels / 8 / MIB, bpv))
-            if pts:
-                series.append((name, "--", pts))
-        series = [s for s in series if s[2]]
-        if not series:
-            return
-        for what, ylog, fname, ylabel in (("MiB", True, "mib", "MiB"), ("bits/voxel", False, "bpv", "bits/voxel")):
-            fig, ax = plt.subplots(figsize=(6, 4))
-            for name, ls, pts in series:
-                ax.plot([p[0] for p in pts], [p[1] if fname == "mib" else p[2] for p in pts], ls, marker="o",
-                        label=name)
-            ax.set_xscale("log", base=2)
-            if ylog:
-                ax.set_yscale("log")
-            ax.set_xticks(ress)
-            ax.set_xticklabels([res_label(r) for r in ress])
-            ax.xaxis.set_minor_locator(plt.NullLocator())
-            if len(ress) == 1:
-                ax.set_xlim(ress[0] / 1.5, ress[0] * 1.5)
-            ax.set_xlabel("resolution (voxels per axis)")
-            ax.set_ylabel(ylabel)
-            ax.set_title(f"{scene}: {what} vs resolution")
-            self.style(ax, False, ylog)
-            self.save(fig, f"{fname}_vs_resolution_{slug(scene)}.png", f"{scene}: {what} vs resolution")
+    def plot_memory(self, *args):
+        report_plots.memory(self, *args)
 
     def plot_build(self, rows):
-        plt = self.pyplot()
-        if plt is None:
-            return
-        pts = [r for r in rows if r["voxels"] and r["timings_s"].get("total")]
-        if not pts:
-            self.note_missing("voxels with build times (no build-time plot)")
-            return
-        fig, ax = plt.subplots(figsize=(6, 4))
-        groups = defaultdict(lambda: defaultdict(list))
-        for r in pts:
-            groups[r["scene"]][r["resolution"]].append(r)
-        for scene in sorted(groups):
-            line_pts, extra = [], []
-            for res in sorted(groups[scene], key=lambda x: x or 0):
-                rs = groups[scene][res]
-                line_pts.append((statistics.median(r["voxels"] for r in rs),
-                                 statistics.median(r["timings_s"]["total"] for r in rs)))
-                if len(rs) > 1:
-                    extra += [(r["voxels"], r["timings_s"]["total"]) for r in rs]
-            line, = ax.plot([p[0] for p in line_pts], [p[1] for p in line_pts], "-o", label=scene)
-            if extra:
-                ax.plot([p[0] for p in extra], [p[1] for p in extra], "x", color=line.get_color(), alpha=0.7)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("non-empty voxels")
-        ax.set_ylabel("build time, total (s)")
-        ax.set_title("build time vs voxels (line: median of the builds; x: each build)")
-        self.style(ax, True, True)
-        self.save(fig, "build_time_vs_voxels.png", "build time vs voxels")
-
-    def plot_accuracy(self, rows):
-        plt = self.pyplot()
-        if plt is None:
-            return
-        unit = "diagonal" if any(pos(r["depth_error_diagonal_mean"]) for r in rows) else "voxels"
-        pts = [r for r in rows if pos(r["trace_seconds"]) and pos(r[f"depth_error_{unit}_mean"])]
-        if not pts:
-            return
-        multi_s = len({r["structure"] for r in pts}) > 1
-        multi_c = len({r["camera"] for r in pts}) > 1
-        groups = defaultdict(list)
-        for r in pts:
-            groups[(r["scene"],) + ((r["options"],) if multi_s else ()) + ((r["camera"],) if multi_c else ())].append(r)
-        fig, ax = plt.subplots(figsize=(6, 4))
-        for k, rs in sorted(groups.items(), key=lambda kv: tuple(str(x) for x in kv[0])):
-            rs.sort(key=lambda r: r["resolution"] or 0)
-            line, = ax.plot([r["trace_seconds"] for r in rs], [r[f"depth_error_{unit}_mean"] for r in rs], "-o",
-                            label=" / ".join(str(x) for x in k) + " mean")
-            p99 = [(r["trace_seconds"], r[f"depth_error_{unit}_p99"]) for r in rs if pos(r[f"depth_error_{unit}_p99"])]
-            if p99:
-                ax.plot([p[0] for p in p99], [p[1] for p in p99], "--", color=line.get_color(), alpha=0.6,
-                        label=" / ".join(str(x) for x in k) + " p99")
-            for r in rs:
-                ax.annotate(res_label(r["resolution"]), (r["trace_seconds"], r[f"depth_error_{unit}_mean"]),
-                            fontsize=6, textcoords="offset points", xytext=(3, 3))
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("voxel trace time per frame (s)")
-        ax.set_ylabel(f"depth error ({'scene diagonals' if unit == 'diagonal' else 'voxels'})")
-        ax.set_title("depth error vs trace time")
-        self.style(ax, True, True)
-        self.save(fig, "depth_error_vs_trace_time.png", "depth error vs trace time")
+        report_plots.build(self, rows)
 
     # ------------------------------------------------------------------ output
     def tail(self):

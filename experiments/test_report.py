@@ -307,7 +307,7 @@ class ReportTest(unittest.TestCase):
     def test_plots(self):
         for name in ("mib_vs_resolution_sibenik.png", "bpv_vs_resolution_sibenik.png",
                      "mib_vs_resolution_conference.png", "build_time_vs_voxels.png",
-                     "depth_error_vs_trace_time.png"):
+                     "accuracy_by_scene.png"):
             path = os.path.join(self.out, name)
             self.assertTrue(os.path.isfile(path), name)
             with open(path, "rb") as f:
