@@ -69,9 +69,11 @@ add_custom_target(ssvdag_version
 
 # The C++/GLSL shared headers, embedded in the binary so the GL backend compiles the very
 # text the C++ side was compiled from, wherever the executable runs.
+# Every structure's layout header (structures/<name>/<name>_layout.h) is embedded: the
+# registry names the one its GL program includes.
+file(GLOB SSVDAG_LAYOUT_FILES RELATIVE ${CMAKE_SOURCE_DIR} CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/structures/*/*_layout.h)
 set(SSVDAG_SHADER_FILES
-  structures/common/layout_shim.h structures/svdag/svdag_layout.h structures/ussvdag/ussvdag_layout.h
-  structures/ssvdag/ssvdag_layout.h structures/esvdag/esvdag_layout.h
+  structures/common/layout_shim.h ${SSVDAG_LAYOUT_FILES}
   raytrace/shaders/trace_types.h raytrace/shaders/traverse.h raytrace/shaders/shade.h)
 # Each shipped mesh's named views (data, one JSON file per scene) ride along, so
 # `--camera center` works wherever the executable runs.

@@ -12,12 +12,22 @@
 #include "raytrace/render/render.h"
 #include "raytrace/render/render_gl.h"
 #include "structures/encode_all.h"
+#include "structures/registry.h"
 
 namespace {
 
 using namespace ssv;
 
-constexpr Format kTraced[] = {Format::kPointerSvo, Format::kSvdag, Format::kEsvdag, Format::kUssvdag, Format::kSsvdag};
+// Every traversable registered format (registry order).
+const std::vector<Format>& traced() {
+  static const std::vector<Format> f = [] {
+    std::vector<Format> out;
+    for (const FormatEntry* e : registered_formats())
+      if (e->traversable()) out.push_back(e->id);
+    return out;
+  }();
+  return f;
+}
 
 const std::vector<Structure>& structures(const std::string& scene, int levels) {
   static std::map<std::pair<std::string, int>, std::vector<Structure>> cache;
@@ -28,7 +38,7 @@ const std::vector<Structure>& structures(const std::string& scene, int levels) {
   soup.bounds(lo, hi);
   const GridSpec g = grid_for_bounds(lo, hi, levels);
   StructureRequest req;
-  req.formats.assign(std::begin(kTraced), std::end(kTraced));
+  req.formats = traced();
   Reducer red(reduce_options_for(req, levels));
   voxelize(soup, g, 2, [&](std::span<const Brick> b) { red.consume(b); });
   const auto r = red.finish();
@@ -79,8 +89,8 @@ void BM_TraceGl(benchmark::State& state, std::string scene, int levels, int form
 
 const bool registered = [] {
   for (const char* scene : {"plant", "atrium"})
-    for (int f = 0; f < 5; ++f) {
-      const std::string name = std::string(format_name(kTraced[f]));
+    for (int f = 0; f < int(traced().size()); ++f) {
+      const std::string name = std::string(format_name(traced()[size_t(f)]));
       benchmark::RegisterBenchmark(("BM_TraceCpu/" + std::string(scene) + "/" + name + "/levels:9").c_str(), BM_TraceCpu,
                                    std::string(scene), 9, f, true)
           ->Unit(benchmark::kMillisecond)

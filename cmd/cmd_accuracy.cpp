@@ -10,6 +10,7 @@
 #include "common/atomic_file.h"
 #include "common/errors.h"
 #include "raytrace/accuracy/accuracy.h"
+#include "structures/registry.h"
 
 namespace ssv::cmd {
 namespace {
@@ -74,7 +75,7 @@ Action add_accuracy(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   sub->add_option("input", o->input, "Mesh file (obj, ply, off, stl; .gz/.zip) or proc:plant|statue|atrium")->required();
   sub->add_option("--levels,-L", o->levels, "Comma-separated octree levels, e.g. 8,9,10,11")->required();
-  sub->add_option("--structure", o->structure, "Traced structure: svdag, esvdag, ussvdag, ssvdag");
+  sub->add_option("--structure", o->structure, "Traced structure: " + traversable_format_names());
   sub->add_option("--camera", o->camera, "Named view (overview, front, top, closeup, and per-scene ones)");
   sub->add_option("--views", o->views, "JSON file of named views (default: the built-in ones)");
   sub->add_option("--width", o->width, "Image width")->check(CLI::Range(1, 16384));
@@ -93,7 +94,7 @@ Action add_accuracy(CLI::App& app) {
     const auto format = parse_format(o->structure);
     if (!format) throw UsageError("unknown structure '" + o->structure + "'");
     if (!format_is_traversable(*format))
-      throw UsageError("the " + o->structure + " structure cannot be traced; use svdag, esvdag, ussvdag or ssvdag");
+      throw UsageError("the " + o->structure + " structure cannot be traced; use one of " + traversable_format_names());
     AccuracyRequest req;
     req.width = o->width;
     req.height = o->height;

@@ -10,6 +10,7 @@
 #include "common/errors.h"
 #include "common/machine.h"
 #include "experiments/build_run.h"
+#include "structures/registry.h"
 
 namespace ssv::cmd {
 namespace {
@@ -20,7 +21,7 @@ std::vector<Format> parse_formats(const std::string& list) {
   for (std::string name; std::getline(ss, name, ',');) {
     if (name.empty()) continue;
     const auto f = parse_format(name);
-    if (!f) throw UsageError("unknown structure '" + name + "' (known: svo, svdag, esvdag, ussvdag, ssvdag, psvo)");
+    if (!f) throw UsageError("unknown structure '" + name + "' (known: " + format_names() + "; see ssvdag formats)");
     if (std::find(out.begin(), out.end(), *f) == out.end()) out.push_back(*f);
   }
   if (out.empty()) throw UsageError("--structures lists no structure");
@@ -35,11 +36,8 @@ void print_table(const nlohmann::json& rec) {
               (unsigned long long)rec["input"]["degenerate_triangles"].get<uint64_t>(),
               rec["timings_s"]["total"].get<double>());
   std::printf("  %-8s %14s %12s %10s\n", "format", "nodes", "MiB", "bits/vox");
-  // psvo (the trace baseline) is not one of the five compared structures, but is built on request.
-  std::vector<Format> shown(std::begin(kAllFormats), std::end(kAllFormats));
-  shown.push_back(Format::kPointerSvo);
-  for (Format f : shown) {
-    const std::string name = format_name(f);
+  for (const FormatEntry* e : registered_formats()) {
+    const std::string name = e->name;
     if (!rec["structures"].contains(name)) continue;
     const auto& s = rec["structures"][name];
     std::printf("  %-8s %14llu %12.3f %10.4f\n", name.c_str(), (unsigned long long)s["nodes"].get<uint64_t>(),
@@ -52,7 +50,7 @@ void print_table(const nlohmann::json& rec) {
 Action add_build(CLI::App& app) {
   auto* sub = app.add_subcommand("build", "Voxelize a mesh or procedural scene and encode the structures");
   struct Opts {
-    std::string input, structures = "svo,svdag,esvdag,ussvdag,ssvdag", matching = "exact", ordering = "refs", out,
+    std::string input, structures = format_names(true), matching = "exact", ordering = "refs", out,
                        data_root, leaf_size = "paper";
     int levels = 0, threads = 0;
     bool no_compaction = false, quiet = false;
@@ -61,15 +59,15 @@ Action add_build(CLI::App& app) {
   sub->add_option("input", o->input, "Mesh file (obj, ply, off, stl; .gz/.zip) or proc:plant|statue|atrium")->required();
   sub->add_option("--levels,-L", o->levels, "Octree levels: resolution 2^L per axis")->required()->check(CLI::Range(2, 20));
   sub->add_option("--structures", o->structures,
-                  "Comma-separated: svo,svdag,esvdag,ussvdag,ssvdag (default), psvo (pointer SVO, the trace baseline)");
-  sub->add_option("--matching", o->matching, "Reflection matching for ussvdag/ssvdag")
+                  "Comma-separated, of: " + format_names() + " (default " + format_names(true) + "; see ssvdag formats)");
+  sub->add_option("--matching", o->matching, "Reflection matching for " + format_names_reading(&FormatOptions::matching))
       ->check(CLI::IsMember({"exact", "paper", "symvox"}));
-  sub->add_option("--ordering", o->ordering, "Node order in esvdag/ssvdag levels")
+  sub->add_option("--ordering", o->ordering, "Node order in the levels of " + format_names_reading(&FormatOptions::ordering))
       ->check(CLI::IsMember({"refs", "refs-per-word"}));
   sub->add_option("--leaf-size", o->leaf_size,
-                  "Leaves of every DAG format: paper (svdag/ussvdag/psvo 2^3 grids, esvdag/ssvdag 4^3 bricks), 2 or 4")
+                  "Leaves of " + format_names_reading(&FormatOptions::leaf_size) + ": paper (each one's default, see ssvdag formats), 2 or 4")
       ->check(CLI::IsMember({"paper", "2", "4"}));
-  sub->add_flag("--no-pointer-compaction", o->no_compaction, "All esvdag/ssvdag pointers 32-bit (ablation)");
+  sub->add_flag("--no-pointer-compaction", o->no_compaction, "All pointers of " + format_names_reading(&FormatOptions::compaction) + " 32-bit (ablation)");
   sub->add_option("--threads,-j", o->threads, "Worker threads (default: all hardware threads)");
   sub->add_option("--data-root", o->data_root, "Where relative mesh paths are looked up (default $SSVDAG_DATA or ../shared/data/meshes)");
   sub->add_option("--out,-o", o->out, "Output directory")->required();

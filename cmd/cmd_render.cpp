@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cmd/commands.h"
+#include "structures/registry.h"
 #include "common/atomic_file.h"
 #include "common/errors.h"
 #include "raytrace/image/png_write.h"
@@ -35,7 +36,7 @@ Action add_render(CLI::App& app) {
     bool no_shadows = false, json = false;
   };
   auto o = std::make_shared<Opts>();
-  sub->add_option("file", o->file, "A .ssv structure file (svdag, esvdag, ussvdag, ssvdag)")->required();
+  sub->add_option("file", o->file, "A .ssv structure file (" + traversable_format_names() + ")")->required();
   sub->add_option("--backend", o->backend, "gl (compute shader, headless EGL) or cpu (C++ reference tracer)")
       ->check(CLI::IsMember({"gl", "cpu"}));
   sub->add_option("--width", o->width, "Image width")->check(CLI::Range(1, 16384));

@@ -33,11 +33,9 @@ Action add_stats(CLI::App& app) {
                         {"matching", matching_name(i.matching)},
                         {"world_origin", i.grid.origin},
                         {"world_size", i.grid.size}};
-    if (i.format != Format::kSvo) j["leaf_size"] = leaf_side(i.leaf);
-    if (format_is_compact(i.format)) {
-      j["ordering"] = ordering_name(i.ordering);
-      j["pointer_compaction"] = i.compact_pointers;
-    }
+    if (format_reads_leaf_size(i.format)) j["leaf_size"] = leaf_side(i.leaf);
+    if (format_reads_ordering(i.format)) j["ordering"] = ordering_name(i.ordering);
+    if (format_reads_compaction(i.format)) j["pointer_compaction"] = i.compact_pointers;
     if (o->json) {
       std::printf("%s\n", j.dump(2).c_str());
       return int(kOk);
@@ -46,9 +44,12 @@ Action add_stats(CLI::App& app) {
                 (unsigned long long)i.grid.resolution(), (unsigned long long)i.voxels);
     std::printf("  nodes %llu, bytes %llu (%.3f MiB), %.4f bits/voxel, matching %s\n", (unsigned long long)i.nodes(),
                 (unsigned long long)i.data_bytes, i.mib(), i.bits_per_voxel(), matching_name(i.matching));
-    if (i.format != Format::kSvo) std::printf("  leaves %d^3\n", leaf_side(i.leaf));
-    if (format_is_compact(i.format))
-      std::printf("  ordering %s, pointer compaction %s\n", ordering_name(i.ordering), i.compact_pointers ? "on" : "off");
+    if (format_reads_leaf_size(i.format)) std::printf("  leaves %d^3\n", leaf_side(i.leaf));
+    std::string opts;
+    if (format_reads_ordering(i.format)) opts += std::string("ordering ") + ordering_name(i.ordering);
+    if (format_reads_compaction(i.format))
+      opts += std::string(opts.empty() ? "" : ", ") + "pointer compaction " + (i.compact_pointers ? "on" : "off");
+    if (!opts.empty()) std::printf("  %s\n", opts.c_str());
     std::printf("  nodes per level:");
     for (uint64_t c : i.nodes_per_level) std::printf(" %llu", (unsigned long long)c);
     std::printf("\n");

@@ -3,9 +3,11 @@
 #include <memory>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "builders/mesh/scene_load.h"
 #include "cmd/commands.h"
+#include "common/atomic_file.h"
 #include "common/errors.h"
 #include "common/machine.h"
 #include "experiments/sweep.h"
@@ -61,9 +63,15 @@ Action add_report(CLI::App& app) {
     const std::string py = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
     std::string cmd = py + " '" + script.string() + "'";
     for (const auto& d : o->dirs) cmd += " '" + d + "'";
+    // The report takes the structures (names, graphs, options) from this binary's registry.
+    const auto formats = std::filesystem::temp_directory_path() / ("ssvdag_formats_" + std::to_string(::getpid()) + ".json");
+    write_file_atomic(formats, formats_json_text());
+    cmd = "SSVDAG_FORMATS='" + formats.string() + "' " + cmd;
     if (!o->out.empty()) cmd += " --out '" + o->out + "'";
     // The script's exit status passes through (3: no usable records in the directories).
     const int rc = std::system(cmd.c_str());
+    std::error_code ec;
+    std::filesystem::remove(formats, ec);
     if (rc == 0) return int(kOk);
     const int code = rc > 0 && WIFEXITED(rc) ? WEXITSTATUS(rc) : int(kOther);
     return code >= int(kVerifyFailed) && code <= int(kOther) ? code : int(kOther);

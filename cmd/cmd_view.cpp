@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "cmd/commands.h"
+#include "structures/registry.h"
 #include "common/atomic_file.h"
 #include "common/errors.h"
 #include "raytrace/gl/gl_compute.h"
@@ -417,7 +418,7 @@ class Viewer {
 Action add_view(CLI::App& app) {
   auto* sub = app.add_subcommand("view", "Interactive window: ray-trace structure files with the GL backend every frame");
   auto o = std::make_shared<ViewOpts>();
-  sub->add_option("files", o->files, "One or more .ssv structure files (svdag, esvdag, ussvdag, ssvdag)")->required();
+  sub->add_option("files", o->files, "One or more .ssv structure files (" + traversable_format_names() + ")")->required();
   sub->add_option("--width", o->width, "Window and image width")->check(CLI::Range(1, 16384));
   sub->add_option("--height", o->height, "Window and image height")->check(CLI::Range(1, 16384));
   sub->add_option("--camera", o->camera, "Named view to start from (overview, front, top, closeup, per-scene ones)");

@@ -20,6 +20,8 @@ Action add_sweep(CLI::App& app);
 Action add_report(CLI::App& app);
 Action add_view(CLI::App& app);
 Action add_accuracy(CLI::App& app);
+Action add_formats(CLI::App& app);  // the structure registry
+std::string formats_json_text();    // the registry as `ssvdag formats --json` prints it
 Action add_import(CLI::App& app), add_export(CLI::App& app);  // SymVox files in and out
 
 }  // namespace ssv::cmd

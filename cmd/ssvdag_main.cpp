@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(project_version()) + " (" + git_revision() + ")");
   std::map<CLI::App*, cmd::Action> actions;
-  for (auto add : {cmd::add_build, cmd::add_verify, cmd::add_compare, cmd::add_stats, cmd::add_render, cmd::add_accuracy, cmd::add_view, cmd::add_import, cmd::add_export, cmd::add_sweep, cmd::add_report}) {
+  for (auto add : {cmd::add_build, cmd::add_verify, cmd::add_compare, cmd::add_stats, cmd::add_render, cmd::add_accuracy, cmd::add_view, cmd::add_import, cmd::add_export, cmd::add_sweep, cmd::add_report, cmd::add_formats}) {
     const size_t before = app.get_subcommands({}).size();
     cmd::Action a = add(app);
     actions[app.get_subcommands({})[before]] = std::move(a);

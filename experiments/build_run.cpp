@@ -32,15 +32,11 @@ nlohmann::json structure_json(const Structure& s) {
                       {"bits_per_voxel", i.bits_per_voxel()},
                       {"buffer_bytes", s.buffer_words() * 4},
                       {"content_hash", hex64(content_hash(s))}};
-  j["matching"] = format_is_symmetric(i.format) ? matching_name(i.matching) : "identity";
-  if (format_is_compact(i.format)) {
-    j["ordering"] = ordering_name(i.ordering);
-    j["pointer_compaction"] = i.compact_pointers;
-  }
-  if (i.format == Format::kSvo)
-    j["traversable"] = false;
-  else
-    j["leaf_size"] = leaf_side(i.leaf);
+  j["matching"] = format_reads_matching(i.format) ? matching_name(i.matching) : "identity";
+  if (format_reads_ordering(i.format)) j["ordering"] = ordering_name(i.ordering);
+  if (format_reads_compaction(i.format)) j["pointer_compaction"] = i.compact_pointers;
+  if (!format_is_traversable(i.format)) j["traversable"] = false;
+  if (format_reads_leaf_size(i.format)) j["leaf_size"] = leaf_side(i.leaf);
   return j;
 }
 

@@ -35,7 +35,12 @@ import statistics
 import sys
 
 TOLERANCE = 1.5
-SYMMETRIC = ("ussvdag", "ssvdag")
+
+
+def reads_matching(c):
+    """The record's config says whether its structure reads the matching option: the
+    sweep records "identity" for every structure that does not (no list of formats here)."""
+    return c.get("matching", "identity") != "identity"
 
 
 def load(d):
@@ -52,7 +57,7 @@ def describe(r, trace=True):
     c = r["config"]
     t = c.get("trace") if trace else None
     s = f"{c['scene']} L{c['levels']} {c['structure']}"
-    if c["structure"] in SYMMETRIC:
+    if reads_matching(c):
         s += f" {c['matching']}"
     if c.get("ordering"):
         s += f" {c['ordering']}{'' if c['pointer_compaction'] else ' no-pc'}"
@@ -97,7 +102,7 @@ def calibration(recs, cpu):
 def pass_matching(c):
     # The sweep reduces every matching of a group in one pass over the voxels; the plain
     # graph (SVDAG, ESVDAG, PSVO) and the SVO ride along the exact one.
-    return c["matching"] if c["structure"] in SYMMETRIC else "exact"
+    return c["matching"] if reads_matching(c) else "exact"
 
 
 def stage_items(recs, cpu):

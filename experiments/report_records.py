@@ -16,15 +16,29 @@ DEFAULT_BENCH = os.path.join(ROOT, "results", "bench", "ssvdag_bench.json")
 DEFAULT_PAPER = os.path.join(HERE, "paper_tables.json")
 
 SCHEMA_VERSIONS = {1}
-STRUCTS = ["svo", "psvo", "svdag", "esvdag", "ussvdag", "ssvdag"]
-DAGS = ["svdag", "esvdag", "ussvdag", "ssvdag"]
-COMPACT = {"esvdag", "ssvdag"}      # frequency-ordered compact layout: ordering, pointer compaction apply
-SYMMETRIC = {"ussvdag", "ssvdag"}   # reflections merged: matching applies
+
+
+def load_formats(path=None):
+    """The structure registry as `ssvdag formats --json` prints it: from `path`, else
+    $SSVDAG_FORMATS (what `ssvdag report` passes, from the running binary), else the
+    committed experiments/formats.json (a test keeps it equal to the binary's output)."""
+    path = path or os.environ.get("SSVDAG_FORMATS") or os.path.join(HERE, "formats.json")
+    with open(path) as fh:
+        return json.load(fh)["formats"]
+
+
+FORMATS = load_formats()
+STRUCTS = [f["name"] for f in FORMATS]  # registry order: rows and series
+# Structures over a merged graph (not the SVO, not the unmerged tree).
+DAGS = [f["name"] for f in FORMATS if f["graph"] in ("plain", "reflective")]
+COMPACT = {f["name"] for f in FORMATS if "ordering" in f["options"]}   # ordering, pointer compaction apply
+SYMMETRIC = {f["name"] for f in FORMATS if "matching" in f["options"]}  # reflections merged: matching applies
 PAPER_NAME = {"svo": "SVO", "svdag": "SVDAG", "esvdag": "ESVDAG", "ussvdag": "USSVDAG", "ssvdag": "SSVDAG"}
 # Leaf accounting (../shared/paper/NOTES.md): the paper's SVDAG and USSVDAG store 2^3 leaves
 # (one 32-bit word each), its ESVDAG and SSVDAG 64-bit 4^3 leaves. A record without a
 # `leaf_size` was built with 4^3 leaves (all records before the option existed).
-LEAF_PAPER = {"svdag": 2, "ussvdag": 2, "esvdag": 4, "ssvdag": 4}
+LEAF_PAPER = {f["name"]: f["default_leaf_size"] for f in FORMATS
+              if f["default_leaf_size"] is not None and f["default_build"]}
 LEAF_ABSENT = 4
 PHASES = ["read", "voxelize", "reduce", "encode", "write"]
 MIB = float(1 << 20)

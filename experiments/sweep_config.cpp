@@ -9,6 +9,7 @@
 #include "experiments/sweep.h"
 #include "raytrace/cpu/cpu_tracer.h"
 #include "raytrace/render/camera.h"
+#include "structures/registry.h"
 #include "structures/structure_file.h"
 
 namespace ssv {
@@ -124,7 +125,7 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
   for (int l : levels)
     if (l < kMinLevels || l > kMaxLevels) throw UsageError(origin + ": level " + std::to_string(l) + " out of range");
   std::vector<Format> formats;
-  for (const auto& n : list_of<std::string>(j, "structures", {"svo", "svdag", "esvdag", "ussvdag", "ssvdag"}, origin)) {
+  for (const auto& n : list_of<std::string>(j, "structures", default_format_names(), origin)) {
     const auto f = parse_format(n);
     if (!f) throw UsageError(origin + ": unknown structure '" + n + "'");
     formats.push_back(*f);
@@ -220,17 +221,20 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
   for (const auto& scene : datasets)
     for (int l : levels)
       for (Format f : formats) {
-        if (format_is_symmetric(f) ? !sym_on : (!sym_off && f != Format::kSvo && f != Format::kPointerSvo)) continue;
-        const std::vector<Matching> ms = format_is_symmetric(f) ? matchings : std::vector<Matching>{Matching::kIdentity};
+        // The symmetry axis: structures over the reflective graph are its "on" side, the
+        // other merged graphs (plain) its "off" side; the SVO and the tree are on neither.
+        const SourceGraph g = format_entry(f).graph;
+        if (g == SourceGraph::kReflective ? !sym_on : (!sym_off && g == SourceGraph::kPlain)) continue;
+        const std::vector<Matching> ms = format_reads_matching(f) ? matchings : std::vector<Matching>{Matching::kIdentity};
         std::vector<std::optional<Ordering>> os;
-        if (format_is_compact(f))
+        if (format_reads_ordering(f))
           for (Ordering o : orderings) os.push_back(o);
         else
           os.push_back(std::nullopt);
-        const std::vector<bool> cs = format_is_compact(f) ? compactions : std::vector<bool>{true};
+        const std::vector<bool> cs = format_reads_compaction(f) ? compactions : std::vector<bool>{true};
         std::vector<LeafSize> ls;
         for (const auto& l : leaf_axis) {
-          const LeafSize v = f == Format::kSvo ? LeafSize::k4 : l.value_or(default_leaf_size(f));
+          const LeafSize v = !format_reads_leaf_size(f) ? LeafSize::k4 : l.value_or(default_leaf_size(f));
           if (std::find(ls.begin(), ls.end(), v) == ls.end()) ls.push_back(v);
         }
         const bool traced = !traces.empty() && format_is_traversable(f) && l <= trace_max_levels &&
@@ -247,7 +251,7 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
               r.matching = m;
               r.ordering = o;
               r.compaction = c;
-              r.reference_storage = f == Format::kSvo && l <= ref_max_levels;
+              r.reference_storage = f == Format::kSvo && l <= ref_max_levels;  // rows beside the voxel SVO
               // Both leaf sizes are traced: what grouping the leaves costs the tracer is
               // part of that ablation (the paper's section 4.2).
               const bool default_options =

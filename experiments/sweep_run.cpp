@@ -46,9 +46,10 @@ double thread_cpu_seconds() { return clock_seconds(CLOCK_THREAD_CPUTIME_ID); }
 // What a cached structure is: the options that change its bytes.
 std::string cache_name(const RunSpec& r) {
   std::string n = format_name(r.format);
-  if (format_is_symmetric(r.format)) n += std::string("-") + matching_name(r.matching);
-  if (format_is_compact(r.format)) n += std::string("-") + ordering_name(*r.ordering) + (r.compaction ? "-pc" : "-nopc");
-  if (r.format != Format::kSvo) n += "-leaf" + std::to_string(leaf_side(r.leaf));
+  if (format_reads_matching(r.format)) n += std::string("-") + matching_name(r.matching);
+  if (format_reads_ordering(r.format)) n += std::string("-") + ordering_name(*r.ordering);
+  if (format_reads_compaction(r.format)) n += r.compaction ? "-pc" : "-nopc";
+  if (format_reads_leaf_size(r.format)) n += "-leaf" + std::to_string(leaf_side(r.leaf));
   return n;
 }
 
@@ -207,7 +208,7 @@ void build_group(Scene& sc, const std::string& spec, int levels, const std::vect
   }
   // One reducer per matching (the plain graph and the SVO ride along the first).
   std::map<Matching, std::vector<RunSpec>> by_matching;
-  for (const RunSpec& r : need) by_matching[format_is_symmetric(r.format) ? r.matching : Matching::kExact].push_back(r);
+  for (const RunSpec& r : need) by_matching[format_reads_matching(r.format) ? r.matching : Matching::kExact].push_back(r);
   const bool write_vox_cache = !vox && cache_voxels;
   std::map<std::string, BuiltOne> built;  // by cache name
   std::map<std::string, uint64_t> svo_nodes;
@@ -487,7 +488,7 @@ nlohmann::json trace_record(const TracedRun& t) {
 double group_cost(const std::vector<RunSpec>& group) {
   if (group.empty()) return 0;
   std::set<Matching> passes;
-  for (const RunSpec& r : group) passes.insert(format_is_symmetric(r.format) ? r.matching : Matching::kExact);
+  for (const RunSpec& r : group) passes.insert(format_reads_matching(r.format) ? r.matching : Matching::kExact);
   return std::ldexp(double(passes.size()), 2 * group.front().levels);  // passes x 4^levels
 }
 
@@ -616,7 +617,7 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
                           {"bytes", i.data_bytes},
                           {"mib", i.mib()},
                           {"bits_per_voxel", i.bits_per_voxel()},
-                          {"leaf_size", i.format == Format::kSvo ? nlohmann::json() : nlohmann::json(leaf_side(i.leaf))},
+                          {"leaf_size", !format_reads_leaf_size(i.format) ? nlohmann::json() : nlohmann::json(leaf_side(i.leaf))},
                           {"content_hash", hex64(content_hash(s))}};
       const bool cached = !built.count(n);
       if (cached) ++sum.cache_hits;

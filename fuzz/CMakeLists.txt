@@ -10,11 +10,11 @@ file(GLOB _fuzz_lib_sources CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/builders/mesh/*.cpp
   ${CMAKE_SOURCE_DIR}/builders/reduce/*.cpp
   ${CMAKE_SOURCE_DIR}/builders/voxelize/*.cpp
-  ${CMAKE_SOURCE_DIR}/structures/*.cpp
-  ${CMAKE_SOURCE_DIR}/structures/svdag/*.cpp ${CMAKE_SOURCE_DIR}/structures/ussvdag/*.cpp
-  ${CMAKE_SOURCE_DIR}/structures/esvdag/*.cpp ${CMAKE_SOURCE_DIR}/structures/ssvdag/*.cpp
-  ${CMAKE_SOURCE_DIR}/structures/svo/*.cpp ${CMAKE_SOURCE_DIR}/structures/symvox/*.cpp
   ${CMAKE_SOURCE_DIR}/raytrace/cpu/*.cpp)
+# Every structure folder (the registry links each registered one; no list here).
+file(GLOB_RECURSE _fuzz_structure_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/structures/*.cpp)
+list(APPEND _fuzz_lib_sources ${_fuzz_structure_sources})
+list(FILTER _fuzz_lib_sources EXCLUDE REGEX "structures/common/glsl_source\\.cpp$")
 list(FILTER _fuzz_lib_sources EXCLUDE REGEX "common/machine\\.cpp$")
 # The sweep config parser checks camera names against the views embedded in the binary.
 add_library(ssvdag_fuzz_core STATIC ${_fuzz_lib_sources} ${CMAKE_SOURCE_DIR}/experiments/sweep_config.cpp

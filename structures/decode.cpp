@@ -5,9 +5,10 @@
 #include <vector>
 
 #include "common/errors.h"
-#include "structures/format_traits.h"
 #include "structures/brick_cursor.h"
-#include "structures/svo/svo_stream.h"
+#include "structures/dag_validate.h"
+#include "structures/format_traits.h"
+#include "structures/registry.h"
 
 namespace ssv {
 namespace {
@@ -30,7 +31,9 @@ void check_grid_leaf(const Structure& s, uint32_t v, const char* unit, uint64_t 
 }
 
 // Walks every reachable node once; checks extents and pointers before any read past them.
-void validate_svdag(const Structure& s, bool tagged) {
+}  // namespace
+
+void validate_svdag_layout(const Structure& s, bool tagged) {
   const auto w = s.words();
   const StructureInfo& info = s.info();
   const bool leaf2 = info.leaf == LeafSize::k2;
@@ -74,7 +77,7 @@ void validate_svdag(const Structure& s, bool tagged) {
                  std::to_string(info.nodes_per_level[size_t(l)]));
 }
 
-void validate_compact(const Structure& s, bool tagged) {
+void validate_compact_layout(const Structure& s, bool tagged) {
   const auto w = s.words();
   const StructureInfo& info = s.info();
   const bool leaf2 = info.leaf == LeafSize::k2;
@@ -131,21 +134,13 @@ void validate_compact(const Structure& s, bool tagged) {
                  std::to_string(info.nodes_per_level[size_t(l)]));
 }
 
-}  // namespace
-
 void validate_structure(const Structure& s) {
   const StructureInfo& info = s.info();
   if (info.levels < kMinLevels || info.levels > kMaxLevels) bad(s, "levels out of range");
   if (info.nodes_per_level.size() != size_t(info.levels)) bad(s, "node counts per level missing");
-  switch (info.format) {
-    case Format::kSvo: return validate_svo(s);
-    case Format::kSvdag:
-    case Format::kPointerSvo: return validate_svdag(s, false);
-    case Format::kUssvdag: return validate_svdag(s, true);
-    case Format::kEsvdag: return validate_compact(s, false);
-    case Format::kSsvdag: return validate_compact(s, true);
-  }
-  bad(s, "unknown format");
+  const FormatEntry* e = find_format_id(uint32_t(info.format));
+  if (!e) bad(s, "unknown format");
+  e->validate(s);
 }
 
 void decode_bricks(const Structure& s, const BrickSink& sink) {

@@ -1,16 +1,17 @@
 #pragma once
 // Which graphs a set of formats needs, and the encoding of all requested formats from
-// one reduction: the glue between the reducer and the five encoders.
+// one reduction: the glue between the reducer and the registered encoders.
 #include <functional>
 #include <vector>
 
 #include "builders/reduce/reduce.h"
 #include "structures/encode.h"
+#include "structures/registry.h"
 
 namespace ssv {
 
 struct StructureRequest {
-  std::vector<Format> formats{std::begin(kAllFormats), std::end(kAllFormats)};
+  std::vector<Format> formats = default_formats();
   Matching matching = Matching::kExact;  // for the symmetric formats
   EncodeOptions encode;
 };

@@ -1,32 +1,26 @@
 #include "structures/structure.h"
 
+#include "structures/registry.h"
+
 namespace ssv {
 
 const char* format_name(Format f) {
-  switch (f) {
-    case Format::kSvo: return "svo";
-    case Format::kSvdag: return "svdag";
-    case Format::kUssvdag: return "ussvdag";
-    case Format::kEsvdag: return "esvdag";
-    case Format::kSsvdag: return "ssvdag";
-    case Format::kPointerSvo: return "psvo";
-  }
-  return "?";
+  const FormatEntry* e = find_format_id(uint32_t(f));
+  return e ? e->name : "?";
 }
 
 std::optional<Format> parse_format(const std::string& name) {
-  for (Format f : kAllFormats)
-    if (name == format_name(f)) return f;
-  if (name == format_name(Format::kPointerSvo)) return Format::kPointerSvo;
+  if (const FormatEntry* e = find_format(name)) return e->id;
   return std::nullopt;
 }
 
-bool format_is_symmetric(Format f) { return f == Format::kUssvdag || f == Format::kSsvdag; }
-bool format_is_compact(Format f) { return f == Format::kEsvdag || f == Format::kSsvdag; }
+bool format_reads_matching(Format f) { return format_entry(f).options.matching; }
+bool format_reads_ordering(Format f) { return format_entry(f).options.ordering; }
+bool format_reads_compaction(Format f) { return format_entry(f).options.compaction; }
+bool format_reads_leaf_size(Format f) { return format_entry(f).options.leaf_size; }
+bool format_is_traversable(Format f) { return format_entry(f).traversable(); }
 
-LeafSize default_leaf_size(Format f) {
-  return f == Format::kSvdag || f == Format::kUssvdag || f == Format::kPointerSvo ? LeafSize::k2 : LeafSize::k4;
-}
+LeafSize default_leaf_size(Format f) { return format_entry(f).default_leaf; }
 
 std::optional<LeafSize> parse_leaf_size(const std::string& name) {
   if (name == "2") return LeafSize::k2;

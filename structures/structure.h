@@ -16,15 +16,22 @@
 
 namespace ssv {
 
-// kPointerSvo is the trace baseline: the SVO with pointers, i.e. the SVDAG layout over
-// the unmerged tree. It is not one of the five compared structures (kAllFormats).
+// A structure's id: the format code of its files. The registry (structures/registry.h)
+// is the list of structures and says what each one is; the named codes below are only
+// those that code outside a structure's folder refers to by name (the SVO as voxel
+// cache, the paper's structures in SymVox import and export, the typed tests). A new
+// structure takes a fresh code in its own folder, with no enumerator here.
 enum class Format : uint32_t { kSvo = 1, kSvdag = 2, kUssvdag = 3, kEsvdag = 4, kSsvdag = 5, kPointerSvo = 6 };
-inline constexpr Format kAllFormats[] = {Format::kSvo, Format::kSvdag, Format::kEsvdag, Format::kUssvdag,
-                                         Format::kSsvdag};
-const char* format_name(Format f);  // "svo", "svdag", ..., "psvo"
+const char* format_name(Format f);  // the registered name; "?" for an unknown code
 std::optional<Format> parse_format(const std::string& name);
-bool format_is_symmetric(Format f);  // USSVDAG, SSVDAG
-bool format_is_compact(Format f);    // ESVDAG, SSVDAG
+// Which encoding options a format reads (its registry entry): the matching of the
+// reflective graph, node ordering and pointer compaction (compact layouts), leaf size.
+bool format_reads_matching(Format f);
+bool format_reads_ordering(Format f);
+bool format_reads_compaction(Format f);
+bool format_reads_leaf_size(Format f);
+// Whether the generic C++/GLSL traversal walks it (the pointerless SVO is storage only).
+bool format_is_traversable(Format f);
 
 // Node order inside each level of the compact formats.
 enum class Ordering : uint8_t {
@@ -39,7 +46,8 @@ std::optional<Ordering> parse_ordering(const std::string& name);
 // stores SVDAG and USSVDAG. k4: the last two levels grouped into 64-bit 4^3 bricks
 // (Kampe et al.; the paper's SSVDAG, section 4.2).
 enum class LeafSize : uint8_t { k2 = 2, k4 = 4 };
-// The paper's accounting: SVDAG, USSVDAG (and psvo, the SVDAG layout) 2^3; ESVDAG, SSVDAG 4^3.
+// The registered default; the paper's accounting: SVDAG, USSVDAG (and psvo, the SVDAG
+// layout) 2^3; ESVDAG, SSVDAG 4^3.
 LeafSize default_leaf_size(Format f);
 std::optional<LeafSize> parse_leaf_size(const std::string& name);  // "2" or "4"
 inline int leaf_side(LeafSize l) { return int(l); }

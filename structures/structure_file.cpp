@@ -8,6 +8,7 @@
 #include "common/atomic_file.h"
 #include "common/errors.h"
 #include "structures/decode.h"
+#include "structures/registry.h"
 #include "structures/svo/svo_stream.h"
 
 namespace ssv {
@@ -66,7 +67,7 @@ void write_structure(const std::filesystem::path& path, const Structure& s) {
   put<uint32_t>(head, uint32_t(i.levels));
   const uint32_t flags = uint32_t(i.matching) | (i.ordering == Ordering::kRefsPerWord ? 4u : 0u) |
                          (i.compact_pointers ? 8u : 0u) |
-                         (i.format != Format::kSvo && i.leaf == LeafSize::k2 ? 16u : 0u);
+                         (format_reads_leaf_size(i.format) && i.leaf == LeafSize::k2 ? 16u : 0u);
   put<uint32_t>(head, flags);
   for (double d : i.grid.origin) put<double>(head, d);
   put<double>(head, i.grid.size);
@@ -111,7 +112,7 @@ Structure load_structure(const std::filesystem::path& path, const LoadOptions& o
            std::to_string(kStructureFileVersion) + ")");
   StructureInfo info;
   const uint32_t format = r.get<uint32_t>();
-  if (format < 1 || format > 6) r.fail("unknown format code " + std::to_string(format));
+  if (!find_format_id(format)) r.fail("unknown format code " + std::to_string(format));
   info.format = Format(format);
   const uint32_t levels = r.get<uint32_t>();
   if (levels < uint32_t(kMinLevels) || levels > uint32_t(kMaxLevels)) r.fail("levels " + std::to_string(levels) + " out of range");
@@ -124,8 +125,9 @@ Structure load_structure(const std::filesystem::path& path, const LoadOptions& o
   info.ordering = flags & 4u ? Ordering::kRefsPerWord : Ordering::kRefs;
   info.compact_pointers = flags & 8u;
   info.leaf = flags & 16u ? LeafSize::k2 : LeafSize::k4;
-  if (info.format == Format::kSvo && info.leaf == LeafSize::k2) r.fail("leaf size flag on an svo file");
-  if (format_is_symmetric(info.format) == (info.matching == Matching::kIdentity)) r.fail("matching does not fit the format");
+  if (!format_reads_leaf_size(info.format) && info.leaf == LeafSize::k2)
+    r.fail(std::string("leaf size flag on an ") + format_name(info.format) + " file");
+  if (format_reads_matching(info.format) == (info.matching == Matching::kIdentity)) r.fail("matching does not fit the format");
   for (double& d : info.grid.origin) d = r.get<double>();
   info.grid.size = r.get<double>();
   for (double d : info.grid.origin)

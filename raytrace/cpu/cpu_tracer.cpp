@@ -2,66 +2,18 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cmath>
-#include <limits>
 #include <thread>
 
 #include "common/errors.h"
-#include "structures/format_traits.h"
+#include "structures/registry.h"
 
 namespace ssv {
-namespace rt {
-
-// The shared traversal, instantiated for format F. The GLSL builtins it uses are
-// provided as static members so that the text compiles unchanged.
-template <class F>
-struct Traversal {
-  static float floor(float x) { return std::floor(x); }
-  static float clamp(float x, float lo, float hi) { return std::min(std::max(x, lo), hi); }
-  static float min(float a, float b) { return std::min(a, b); }
-  static bool isinf(float x) { return std::isinf(x); }
-#define SSV_TFUNC static
-#define SSV_PRECISE
-#define SSV_INF std::numeric_limits<float>::infinity()
-#define FMT_ROOT(b) F::root(b)
-#define FMT_ROOT_TAG(b) F::root_tag(b)
-#define FMT_CHILD_MASK(b, l, n) F::child_mask(b, l, n)
-#define FMT_CHILD(b, l, n, s, t) F::child(b, l, n, s, t)
-#define FMT_LEAF(b, n, lo, hi) F::leaf(b, n, lo, hi)
-#include "raytrace/shaders/traverse.h"
-#undef SSV_TFUNC
-#undef SSV_PRECISE
-#undef SSV_INF
-#undef FMT_ROOT
-#undef FMT_ROOT_TAG
-#undef FMT_CHILD_MASK
-#undef FMT_CHILD
-#undef FMT_LEAF
-};
-
-}  // namespace rt
-
-bool format_is_traversable(Format f) { return f != Format::kSvo; }
-
 namespace {
 
-template <class F>
-void trace_range(const Structure& s, std::span<const SsvRay> rays, SsvHit* out) {
-  const ssv_buf_t b{s.words().data()};
-  const uint32_t levels = uint32_t(s.info().levels);
-  for (size_t i = 0; i < rays.size(); ++i) out[i] = rt::Traversal<F>::ssv_trace(b, levels, rays[i]);
-}
-
 void dispatch(const Structure& s, std::span<const SsvRay> rays, SsvHit* out) {
-  switch (s.info().format) {
-    case Format::kSvdag:
-    case Format::kPointerSvo: return trace_range<SvdagFormat>(s, rays, out);
-    case Format::kUssvdag: return trace_range<UssvdagFormat>(s, rays, out);
-    case Format::kEsvdag: return trace_range<EsvdagFormat>(s, rays, out);
-    case Format::kSsvdag: return trace_range<SsvdagFormat>(s, rays, out);
-    case Format::kSvo: break;
-  }
-  throw UsageError("the pointerless SVO is storage-only and cannot be traced");
+  const FormatEntry& e = format_entry(s.info().format);
+  if (!e.traversable()) throw UsageError(std::string("the ") + e.name + " structure is storage-only and cannot be traced");
+  e.trace(s, rays, out);
 }
 
 }  // namespace

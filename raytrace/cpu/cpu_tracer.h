@@ -17,9 +17,6 @@ namespace ssv {
 using rt::SsvHit;
 using rt::SsvRay;
 
-// Whether the C++/GLSL traversal can walk a format (every format but the pointerless SVO).
-bool format_is_traversable(Format f);
-
 SsvHit trace_ray(const Structure& s, const SsvRay& ray);
 
 // Traces many rays on `threads` threads; results in ray order.

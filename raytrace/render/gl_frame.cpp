@@ -8,22 +8,19 @@
 
 #include "common/errors.h"
 #include "structures/common/glsl_source.h"
+#include "structures/registry.h"
 
 namespace ssv {
 namespace {
 
 constexpr uint32_t kGroup = GlFrameRenderer::kGroup;
 
-const char* layout_prefix(Format f) {
-  switch (f) {
-    case Format::kSvdag:
-    case Format::kPointerSvo: return "svdag";
-    case Format::kUssvdag: return "ussvdag";
-    case Format::kEsvdag: return "esvdag";
-    case Format::kSsvdag: return "ssvdag";
-    case Format::kSvo: break;
-  }
-  throw UsageError("the pointerless SVO is storage-only and is not traced");
+// The registered layout header and its function prefix: what binds a format to the
+// generic traversal in GLSL, as trace_with<F> does in C++.
+const FormatEntry& traced_entry(Format f) {
+  const FormatEntry& e = format_entry(f);
+  if (!e.traversable()) throw UsageError(std::string("the ") + e.name + " structure is storage-only and is not traced");
+  return e;
 }
 
 // #version, the shims, the buffers, the format's layout header and its bindings to the
@@ -45,7 +42,8 @@ std::string words_source(size_t chunks, int chunk_shift) {
 }
 
 std::string program_source(Format f, bool shading, size_t chunks, int chunk_shift) {
-  const std::string p = layout_prefix(f);
+  const FormatEntry& e = traced_entry(f);
+  const std::string p = e.layout_prefix;
   std::string s =
       "#version 450 core\n"
       "layout(local_size_x = " + std::to_string(kGroup) + ") in;\n"
@@ -58,12 +56,15 @@ std::string program_source(Format f, bool shading, size_t chunks, int chunk_shif
        "layout(std430, binding = 3) buffer SsvRgba { uint ssv_rgba[]; };\n"
        "uniform uint u_levels;\n"
        "uniform uint u_count;\n";
-  s += inline_embedded("structures/" + p + "/" + p + "_layout.h");
+  s += inline_embedded(e.layout_header);
   s += "#define FMT_ROOT(b) " + p + "_root(b)\n"
        "#define FMT_ROOT_TAG(b) " + p + "_root_tag(b)\n"
        "#define FMT_CHILD_MASK(b, l, n) " + p + "_child_mask(b, l, n)\n"
        "#define FMT_CHILD(b, l, n, s, t) " + p + "_child(b, l, n, s, t)\n"
        "#define FMT_LEAF(b, n, lo, hi) " + p + "_leaf(b, n, lo, hi)\n";
+  if (e.transforms)
+    s += "#define FMT_COMPOSE(state, tag) " + p + "_compose(state, tag)\n"
+         "#define FMT_SLOT(state, a) " + p + "_slot(state, a)\n";
   s += inline_embedded("raytrace/shaders/traverse.h");
   if (!shading) {
     s += "void main() {\n"
@@ -115,7 +116,7 @@ uint32_t checked_pixels(int width, int height) {
 
 // Validates the format before any GL work, so an untraced format is a usage error.
 Format traced_format(const Structure& s) {
-  layout_prefix(s.info().format);
+  traced_entry(s.info().format);
   return s.info().format;
 }
 
@@ -154,7 +155,7 @@ bool same_rays(const View& a, const View& b) {
 
 }  // namespace
 
-void check_gl_traceable(Format f) { layout_prefix(f); }
+void check_gl_traceable(Format f) { traced_entry(f); }
 
 GlFrameRenderer::GlFrameRenderer(const Structure& s, int width, int height)
     : format_(traced_format(s)),

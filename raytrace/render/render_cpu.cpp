@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "common/errors.h"
+#include "structures/registry.h"
 #include "raytrace/render/render.h"
 
 namespace ssv {
@@ -66,7 +67,8 @@ double lit_fraction(const RenderOutput& o) { return o.hit_pixels ? double(o.lit_
 
 RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   if (!format_is_traversable(s.info().format))
-    throw UsageError("the pointerless SVO is storage-only and is not traced; render svdag, esvdag, ussvdag or ssvdag");
+    throw UsageError(std::string("the ") + format_name(s.info().format) + " structure is storage-only and is not traced; render one of " +
+                     traversable_format_names());
   RenderOutput out;
   out.backend = "cpu";
   out.device = std::to_string(req.threads) + " threads";

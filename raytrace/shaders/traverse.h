@@ -11,12 +11,25 @@
    The traversal only calls the format interface, bound by the includer:
      FMT_ROOT(buf), FMT_ROOT_TAG(buf), FMT_CHILD_MASK(buf, level, node),
      FMT_CHILD(buf, level, node, slot, tag), FMT_LEAF(buf, node, lo, hi)
+   and, for a format whose pointer transforms are not only the 8 reflections,
+     FMT_COMPOSE(state, tag)  the state of a child: the path's transform after the pointer's
+     FMT_SLOT(state, a)       the stored slot that actual slot a of a node seen through
+                              `state` holds (a leaf voxel maps bit plane by bit plane)
+   which default to the reflections' XOR. A state is a transform of the stored node into
+   the walk's frame; the ray's mirror is composed onto the root's tag as a reflection.
    the shims SSV_PRECISE and SSV_INF, and SSV_TFUNC, the qualifier of its functions (static inside the C++ template that
    includes it, empty in GLSL). Rays with negative direction components are mirrored into
    the positive octant, and the mirror is applied as a reflection of the root (the same
    mechanism as the SSVDAG tags), so the walk itself only ever moves forward. */
 
 #include "raytrace/shaders/trace_types.h"
+
+#ifndef FMT_COMPOSE
+#define FMT_COMPOSE(state, tag) ((state) ^ (tag))
+#endif
+#ifndef FMT_SLOT
+#define FMT_SLOT(state, a) ((a) ^ (state))
+#endif
 
 SSV_TFUNC float ssv_tplane(float p, float o, float inv) {
   SSV_PRECISE float t = (p - o) * inv;
@@ -99,7 +112,7 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
   uint state[SSV_TRACE_MAX_LEVELS];
   int leaf = int(levels) - 2;
   node[0] = FMT_ROOT(buf);
-  state[0] = FMT_ROOT_TAG(buf) ^ mirror;
+  state[0] = FMT_COMPOSE(mirror, FMT_ROOT_TAG(buf));
   int depth = 0;
   float t = 0.0;
   int axis = entry;
@@ -138,7 +151,9 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
         uint st = state[depth];
         uint v = uint(cell[0] & 1) | (uint(cell[1] & 1) << 1u) | (uint(cell[2] & 1) << 2u) |
                  (uint((cell[0] >> 1) & 1) << 3u) | (uint((cell[1] >> 1) & 1) << 4u) | (uint((cell[2] >> 1) & 1) << 5u);
-        if (ssv_brick_voxel(lo, hi, v, st) != 0u) {
+        uint k = FMT_SLOT(st, v >> 3u);
+        uint sv = (k << 3u) | FMT_SLOT(st, v & 7u);
+        if ((((sv < 32u ? lo : hi) >> (sv & 31u)) & 1u) != 0u) {
           h.hit = 1u;
           h.t = tin + t;
           h.axis = uint(axis);
@@ -147,13 +162,12 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
           if ((mirror & 4u) != 0u) h.z = uint(n - 1) - h.z;
           return h;
         }
-        uint k = (v >> 3u) ^ st;
         uint byte = ((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu;
         size = byte == 0u ? 2 : 1;
       } else {
         int s = int(levels) - depth - 1;
         uint a = uint((cell[0] >> s) & 1) | (uint((cell[1] >> s) & 1) << 1u) | (uint((cell[2] >> s) & 1) << 2u);
-        uint slot = a ^ state[depth];
+        uint slot = FMT_SLOT(state[depth], a);
         uint mask = FMT_CHILD_MASK(buf, uint(depth), node[depth]);
         if (((mask >> slot) & 1u) == 0u) {
           size = 1 << s;
@@ -162,7 +176,7 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
           uint child = FMT_CHILD(buf, uint(depth), node[depth], slot, tag);
           depth = depth + 1;
           node[depth] = child;
-          state[depth] = state[depth - 1] ^ tag;
+          state[depth] = FMT_COMPOSE(state[depth - 1], tag);
         }
       }
     }

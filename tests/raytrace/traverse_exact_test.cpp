@@ -29,6 +29,7 @@
 
 #include "raytrace/cpu/cpu_tracer.h"
 #include "structures/encode_all.h"
+#include "tests/test_formats.h"
 #include "tests/test_grids.h"
 
 namespace ssv {
@@ -348,9 +349,10 @@ std::string check_general(const SsvRay& ray, const SsvHit& got, const VoxelSet& 
 
 // ---- structures and rays ----
 
+// Every traversable registered structure, with both leaf sizes where it has the option.
 std::vector<Structure> all_structures(const VoxelSet& g) {
   StructureRequest req;
-  req.formats = {Format::kSvdag, Format::kEsvdag, Format::kUssvdag, Format::kSsvdag, Format::kPointerSvo};
+  req.formats = test::traversable_formats();
   Reducer red(reduce_options_for(req, g.levels));
   red.consume(test::to_bricks(g.codes));
   const auto r = red.finish();
@@ -359,11 +361,21 @@ std::vector<Structure> all_structures(const VoxelSet& g) {
   in.grid.size = 1;
   in.voxels = r.svo.voxels;
   std::vector<Structure> all;
+  const std::vector<Format> traced = req.formats;
   for (LeafSize leaf : {LeafSize::k2, LeafSize::k4}) {
     req.encode.leaf = leaf;
+    req.formats.clear();
+    for (Format f : traced)
+      if (leaf == LeafSize::k2 || format_reads_leaf_size(f)) req.formats.push_back(f);
     for (Structure& s : encode_all(r, in, req)) all.push_back(std::move(s));
   }
   return all;
+}
+
+size_t traced_structure_count() {
+  size_t n = 0;
+  for (Format f : test::traversable_formats()) n += format_reads_leaf_size(f) ? 2 : 1;
+  return n;
 }
 
 // Sparse grids for deep levels: random clusters, plus voxels around the points of the
@@ -499,7 +511,7 @@ struct Tally {
 
 void check_level(const VoxelSet& g, int exact_count, int general_count, Tally& tally) {
   const auto structures = all_structures(g);
-  ASSERT_EQ(structures.size(), 10u);
+  ASSERT_EQ(structures.size(), traced_structure_count());
   for (const SsvRay& ray : exact_rays(g, 1000 + g.levels, exact_count)) {
     const ExactHit want = exact_first_hit(exact_of(ray), g);
     ASSERT_TRUE(want.unique) << describe(ray);

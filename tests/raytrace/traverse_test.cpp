@@ -11,6 +11,7 @@
 #include "raytrace/cpu/cpu_tracer.h"
 #include "structures/encode_all.h"
 #include "tests/test_grids.h"
+#include "tests/test_formats.h"
 
 namespace ssv {
 namespace {
@@ -160,10 +161,15 @@ std::vector<Structure> traced_structures(const std::vector<uint64_t>& codes, int
   in.grid.size = 1;
   in.voxels = r.svo.voxels;
   std::vector<Structure> all;
+  const std::vector<Format> requested = req.formats;
   for (LeafSize leaf : {LeafSize::k2, LeafSize::k4}) {
     req.encode.leaf = leaf;
+    // A structure with no leaf-size option is built once.
+    req.formats.clear();
+    for (Format f : requested)
+      if (leaf == LeafSize::k2 || format_reads_leaf_size(f)) req.formats.push_back(f);
     for (Structure& s : encode_all(r, in, req)) {
-      EXPECT_EQ(s.info().leaf, leaf);
+      if (format_reads_leaf_size(s.info().format)) EXPECT_EQ(s.info().leaf, leaf);
       all.push_back(std::move(s));
     }
   }
@@ -172,7 +178,7 @@ std::vector<Structure> traced_structures(const std::vector<uint64_t>& codes, int
 
 void check_against_reference(const std::vector<uint64_t>& codes, int levels, int rays_count, uint64_t seed) {
   std::unordered_set<uint64_t> vox(codes.begin(), codes.end());
-  const auto structures = traced_structures(codes, levels, {Format::kSvdag, Format::kEsvdag, Format::kUssvdag, Format::kSsvdag});
+  const auto structures = traced_structures(codes, levels, test::traversable_formats());
   const auto rays = stress_rays(levels, codes, seed, rays_count);
   int hits = 0;
   for (const SsvRay& ray : rays) {

@@ -17,6 +17,7 @@
 #include "structures/structure_file.h"
 #include "structures/svo/svo_stream.h"
 #include "tests/test_grids.h"
+#include "tests/test_formats.h"
 
 namespace ssv {
 namespace {
@@ -70,7 +71,7 @@ TEST(BrickCursor, YieldsExactlyTheVoxelsInAnyBatchSize) {
   for (int levels : {2, 3, 6}) {
     const auto codes = test::make_grid(GridKind::kRepeatedMirrored, levels, 11);
     const auto expect = test::to_bricks(codes);
-    for (const Structure& s : build(codes, levels, {std::begin(kAllFormats), std::end(kAllFormats)}))
+    for (const Structure& s : build(codes, levels, test::all_formats()))
       for (size_t batch : {size_t(1), size_t(7), size_t(4096)})
         EXPECT_EQ(pull(s, batch), expect) << format_name(s.info().format) << " L" << levels << " batch " << batch;
   }
@@ -78,7 +79,7 @@ TEST(BrickCursor, YieldsExactlyTheVoxelsInAnyBatchSize) {
 
 TEST(CompareStructures, EqualAcrossEveryPairOfFormats) {
   const auto codes = test::make_grid(GridKind::kSphereShell, 6, 0);
-  const auto all = build(codes, 6, {std::begin(kAllFormats), std::end(kAllFormats)});
+  const auto all = build(codes, 6, test::all_formats());
   for (const Structure& a : all)
     for (const Structure& b : all) {
       const Comparison c = compare_structures(a, b);

@@ -12,6 +12,7 @@
 #include "structures/decode.h"
 #include "structures/encode_all.h"
 #include "structures/structure_file.h"
+#include "tests/test_formats.h"
 #include "tests/test_grids.h"
 
 namespace ssv {
@@ -19,7 +20,8 @@ namespace {
 
 using test::GridKind;
 
-constexpr Format kDagFormats[] = {Format::kSvdag, Format::kUssvdag, Format::kEsvdag, Format::kSsvdag, Format::kPointerSvo};
+// Every registered format with a leaf-size option.
+const std::vector<Format> kDagFormats = test::leaf_sized_formats();
 
 struct Encoded {
   Reducer::Result graphs;
@@ -52,9 +54,11 @@ std::vector<uint64_t> decoded(const Structure& s) {
 }
 
 const DagCommon& graph_of(const Encoded& e, Format f) {
-  if (f == Format::kPointerSvo) return *e.graphs.tree;
-  if (format_is_symmetric(f)) return *e.graphs.sym;
-  return *e.graphs.plain;
+  switch (format_entry(f).graph) {
+    case SourceGraph::kTree: return *e.graphs.tree;
+    case SourceGraph::kReflective: return *e.graphs.sym;
+    default: return *e.graphs.plain;
+  }
 }
 
 TEST(LeafSize, DefaultsFollowThePaper) {
@@ -82,7 +86,7 @@ TEST(LeafSize, BothSizesDecodeToTheSameVoxelsWithTheSameNodes) {
           EXPECT_EQ(s2.info().nodes_per_level, s4.info().nodes_per_level);
           ++cases;
         }
-  EXPECT_EQ(cases, 5 * 4 * 4 * 2);
+  EXPECT_EQ(cases, int(kDagFormats.size()) * 4 * 4 * 2);
 }
 
 // The authors' accounting of SVDAG/USSVDAG: one 32-bit word per node (its header, or a

@@ -4,6 +4,7 @@
 #include "structures/decode.h"
 #include "structures/encode_all.h"
 #include "tests/test_grids.h"
+#include "tests/test_formats.h"
 
 namespace ssv {
 namespace {
@@ -75,7 +76,7 @@ TEST_P(EveryFormat, FiguresAreConsistent) {
   EXPECT_NEAR(i.bits_per_voxel(), 8.0 * double(i.data_bytes) / double(i.voxels), 1e-12);
 }
 
-INSTANTIATE_TEST_SUITE_P(Formats, EveryFormat, ::testing::ValuesIn(kAllFormats),
+INSTANTIATE_TEST_SUITE_P(Formats, EveryFormat, ::testing::ValuesIn(test::all_formats()),
                          [](const auto& info) { return std::string(format_name(info.param)); });
 
 TEST(CompactLayout, PointerCompactionOnlyShrinks) {

@@ -16,6 +16,7 @@
 #include "structures/structure_file.h"
 #include "structures/symvox/symvox_format.h"
 #include "tests/test_grids.h"
+#include "tests/test_formats.h"
 
 namespace ssv {
 namespace {
@@ -300,7 +301,7 @@ TEST_P(SymvoxRoundTrip, EveryFormatGivesBackTheSameVoxels) {
   const auto [kind, levels] = GetParam();
   TempDir tmp;
   const auto codes = test::make_grid(kind, levels, 40 + uint64_t(levels));
-  const auto ours = build(codes, levels, {std::begin(kAllFormats), std::end(kAllFormats)});
+  const auto ours = build(codes, levels, test::default_build_formats());
   const auto expect = sorted_codes(test::to_codes(test::to_bricks(codes)));
   for (const Structure& s : ours) {
     ASSERT_EQ(codes_of(s), expect);
