@@ -51,7 +51,7 @@ Action add_build(CLI::App& app) {
   auto* sub = app.add_subcommand("build", "Voxelize a mesh or procedural scene and encode the structures");
   struct Opts {
     std::string input, structures = format_names(true), matching = "exact", ordering = "refs", out,
-                       data_root, leaf_size = "paper";
+                       data_root, leaf_size = "paper", placement = "centred";
     int levels = 0, threads = 0;
     bool no_compaction = false, quiet = false;
   };
@@ -68,6 +68,9 @@ Action add_build(CLI::App& app) {
                   "Leaves of " + format_names_reading(&FormatOptions::leaf_size) + ": paper (each one's default, see ssvdag formats), 2 or 4")
       ->check(CLI::IsMember({"paper", "2", "4"}));
   sub->add_flag("--no-pointer-compaction", o->no_compaction, "All pointers of " + format_names_reading(&FormatOptions::compaction) + " 32-bit (ablation)");
+  sub->add_option("--placement", o->placement,
+                  "Root cube on the bounding box: centred (the SSVDAG authors') or low-corner (cuda_voxelizer's)")
+      ->check(CLI::IsMember({"centred", "low-corner"}));
   sub->add_option("--threads,-j", o->threads, "Worker threads (default: all hardware threads)");
   sub->add_option("--data-root", o->data_root, "Where relative mesh paths are looked up (default $SSVDAG_DATA or ../shared/data/meshes)");
   sub->add_option("--out,-o", o->out, "Output directory")->required();
@@ -82,6 +85,7 @@ Action add_build(CLI::App& app) {
     cfg.request.encode.ordering = *parse_ordering(o->ordering);
     cfg.request.encode.compact_pointers = !o->no_compaction;
     if (o->leaf_size != "paper") cfg.request.encode.leaf = parse_leaf_size(o->leaf_size);
+    cfg.placement = *parse_placement(o->placement);  // checked by IsMember
     cfg.threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
     cfg.progress = !o->quiet && stderr_is_terminal();
     // Each structure is written as soon as it is encoded, so they are never all in memory.

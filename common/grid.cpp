@@ -8,7 +8,16 @@
 
 namespace ssv {
 
-GridSpec grid_for_bounds(const std::array<double, 3>& lo, const std::array<double, 3>& hi, int levels) {
+const char* placement_name(RootPlacement p) { return p == RootPlacement::kLowCorner ? "low-corner" : "centred"; }
+
+std::optional<RootPlacement> parse_placement(const std::string& name) {
+  if (name == "centred") return RootPlacement::kCentred;
+  if (name == "low-corner") return RootPlacement::kLowCorner;
+  return std::nullopt;
+}
+
+GridSpec grid_for_bounds(const std::array<double, 3>& lo, const std::array<double, 3>& hi, int levels,
+                         RootPlacement placement) {
   if (levels < kMinLevels || levels > kMaxLevels)
     throw UsageError("levels must be in [" + std::to_string(kMinLevels) + ", " +
                      std::to_string(kMaxLevels) + "], got " + std::to_string(levels));
@@ -21,7 +30,8 @@ GridSpec grid_for_bounds(const std::array<double, 3>& lo, const std::array<doubl
   GridSpec g;
   g.levels = levels;
   g.size = extent;
-  for (int a = 0; a < 3; ++a) g.origin[a] = 0.5 * (lo[a] + hi[a]) - 0.5 * extent;
+  for (int a = 0; a < 3; ++a)
+    g.origin[a] = placement == RootPlacement::kLowCorner ? lo[a] : 0.5 * (lo[a] + hi[a]) - 0.5 * extent;
   return g;
 }
 

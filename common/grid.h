@@ -2,6 +2,8 @@
 // The voxel grid a scene is built at, and the brick stream the voxelizer emits.
 #include <array>
 #include <cstdint>
+#include <optional>
+#include <string>
 
 namespace ssv {
 
@@ -20,9 +22,20 @@ struct GridSpec {
   double voxel_size() const { return size / static_cast<double>(resolution()); }
 };
 
-// The root cube convention of the SSVDAG authors' code: centred on the bounding-box
-// centre, side equal to the largest extent. Throws InputError on a zero extent.
-GridSpec grid_for_bounds(const std::array<double, 3>& lo, const std::array<double, 3>& hi, int levels);
+// Where the root cube sits on the bounding box. Its side is the largest extent either
+// way; which subtrees line up with the octree, and so how many a symmetry merges, depends
+// on the placement, so comparisons with other tools are made on the same voxels.
+enum class RootPlacement : uint8_t {
+  kCentred,    // on the bounding-box centre: the SSVDAG authors' code (the default)
+  kLowCorner,  // its min corner on the box's: cuda_voxelizer, the 2025 transform-aware DAG
+};
+const char* placement_name(RootPlacement p);  // "centred", "low-corner"
+std::optional<RootPlacement> parse_placement(const std::string& name);
+
+// The root cube of 2^levels voxels around a bounding box. Throws InputError on a zero
+// extent.
+GridSpec grid_for_bounds(const std::array<double, 3>& lo, const std::array<double, 3>& hi, int levels,
+                         RootPlacement placement = RootPlacement::kCentred);
 
 // A 4^3 brick of voxels: the unit the voxelizer streams and the compact formats store.
 // `code` is the brick's Morton index (voxel Morton code >> 6); bit b of `bits` is the voxel

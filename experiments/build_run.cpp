@@ -102,7 +102,7 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
   soup.bounds(lo, hi);
   GridSpec grid;
   try {
-    grid = grid_for_bounds(lo, hi, cfg.levels);
+    grid = grid_for_bounds(lo, hi, cfg.levels, cfg.placement);
   } catch (const InputError& e) {
     throw InputError(scene.name + ": " + e.what());
   }
@@ -161,7 +161,10 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
                 {"bounds_max", hi}};
   j["levels"] = cfg.levels;
   j["resolution"] = grid.resolution();
-  j["grid"] = {{"origin", grid.origin}, {"size", grid.size}, {"voxel_size", grid.voxel_size()}};
+  j["grid"] = {{"origin", grid.origin},
+               {"size", grid.size},
+               {"voxel_size", grid.voxel_size()},
+               {"placement", placement_name(cfg.placement)}};
   j["voxels"] = red.svo.voxels;
   std::vector<std::string> names;
   for (Format f : cfg.request.formats) names.push_back(format_name(f));
@@ -268,7 +271,11 @@ std::vector<VerifyItem> verify_build_dir(const std::filesystem::path& dir, int t
   const int levels = rec.at("levels");
   std::array<double, 3> lo, hi;
   soup.bounds(lo, hi);
-  const GridSpec grid = grid_for_bounds(lo, hi, levels);
+  // A record without a placement was built centred (before the option existed).
+  const std::string placement = rec.at("grid").value("placement", "centred");
+  const auto place = parse_placement(placement);
+  if (!place) throw InputError(json_path.string() + ": unknown root placement '" + placement + "'");
+  const GridSpec grid = grid_for_bounds(lo, hi, levels, *place);
 
   // Every structure is loaded (a large SVO as a stream) and pulled by a cursor from
   // inside the voxelizer's sink, all in lockstep with one voxelization: memory is the

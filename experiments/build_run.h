@@ -23,6 +23,7 @@ struct BuildConfig {
   StructureRequest request;
   int threads = 1;
   bool progress = false;            // a progress line on stderr
+  RootPlacement placement = RootPlacement::kCentred;  // recorded in build.json's grid
 };
 
 struct BuildOutcome {

@@ -60,6 +60,24 @@ TEST_F(Cli, BuildVerifyStatsOnAProceduralScene) {
   EXPECT_EQ(nlohmann::json::parse(s.out)["nodes"], rec["structures"]["ssvdag"]["nodes"]);
 }
 
+// The placement is recorded and verify re-voxelizes with it: the same build checked as
+// if it were centred fails where the two placements give different voxels.
+TEST_F(Cli, LowCornerPlacementIsRecordedAndVerified) {
+  const auto b = run("build proc:plant --levels 6 --structures svdag,ssvdag --placement low-corner --out " + (dir_ / "b").string());
+  ASSERT_EQ(b.code, 0) << b.out;
+  auto rec = nlohmann::json::parse(slurp(dir_ / "b" / "build.json"));
+  EXPECT_EQ(rec["grid"]["placement"], "low-corner");
+  EXPECT_EQ(rec["grid"]["origin"], rec["input"]["bounds_min"]);
+  EXPECT_EQ(run("verify " + (dir_ / "b").string()).code, 0);
+  const auto c = run("build proc:plant --levels 6 --structures svdag --out " + (dir_ / "c").string());
+  ASSERT_EQ(c.code, 0) << c.out;
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "c" / "build.json"))["grid"]["placement"], "centred");
+  rec["grid"]["placement"] = "centred";
+  write("b/build.json", rec.dump());
+  EXPECT_EQ(run("verify " + (dir_ / "b").string()).code, 1);
+  EXPECT_NE(run("build proc:plant --levels 6 --placement middle --out " + (dir_ / "d").string()).code, 0);
+}
+
 TEST_F(Cli, VerifyNamesTheFirstDifferingVoxel) {
   ASSERT_EQ(run("build proc:statue -L 6 --structures svdag,ssvdag -o " + (dir_ / "b").string()).code, 0);
   // Swap in a structure of another scene at the same level: loads fine, decodes wrong.
