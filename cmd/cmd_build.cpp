@@ -51,7 +51,8 @@ Action add_build(CLI::App& app) {
   auto* sub = app.add_subcommand("build", "Voxelize a mesh or procedural scene and encode the structures");
   struct Opts {
     std::string input, structures = format_names(true), matching = "exact", ordering = "refs", out,
-                       data_root, leaf_size = "paper", placement = "centred";
+                       data_root, leaf_size = "paper", placement = "centred",
+                       memory_limit = "auto";
     int levels = 0, threads = 0;
     bool no_compaction = false, quiet = false;
   };
@@ -74,9 +75,13 @@ Action add_build(CLI::App& app) {
   sub->add_option("--threads,-j", o->threads, "Worker threads (default: all hardware threads)");
   sub->add_option("--data-root", o->data_root, "Where relative mesh paths are looked up (default $SSVDAG_DATA or ../shared/data/meshes)");
   sub->add_option("--out,-o", o->out, "Output directory")->required();
+  sub->add_option("--memory-limit", o->memory_limit,
+                  "Stop with a clear error when the build's memory passes this, or would (projected from the "
+                  "work done): auto (resident + MemAvailable at the start, default), 0 (none), or a size: 8G, 512M");
   sub->add_flag("--quiet,-q", o->quiet, "No progress line and no table");
   return [o]() {
     BuildConfig cfg;
+    cfg.memory_limit = parse_memory_limit(o->memory_limit);
     cfg.input = o->input;
     cfg.data_root = default_data_root(o->data_root);
     cfg.levels = o->levels;

@@ -113,13 +113,29 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
   double t_sink = 0;
   uint64_t voxels_so_far = 0;
   Progress progress(cfg.progress);
+  const uint64_t limit = cfg.memory_limit == kMemoryLimitAuto ? default_memory_limit() : cfg.memory_limit;
+  // The guard's baseline is taken at the first chunk, after the voxelizer's binning: the
+  // bins are a fixed cost, what grows with the work from there is the reduction.
+  VoxelizeProgress vp;
+  uint64_t rss_start = 0;
+  double next_check = 0;
   const VoxelizeStats vs = voxelize(soup, grid, cfg.threads, [&](std::span<const Brick> bricks) {
     const auto ts = Clock::now();
     reducer.consume(bricks);
     for (const Brick& b : bricks) voxels_so_far += uint64_t(__builtin_popcountll(b.bits));
     progress.update("voxelize + reduce", voxels_so_far);
+    if (limit && vp.entries_total) {
+      const double done = double(vp.entries_done) / double(vp.entries_total);
+      if (rss_start == 0) rss_start = current_rss_bytes();
+      if (done >= next_check) {  // every 0.1 % of the work: a /proc read each time
+        next_check = done + 1e-3;
+        if (auto why = memory_verdict(limit, rss_start, current_rss_bytes(), done))
+          throw LimitError(scene.name + " at level " + std::to_string(cfg.levels) + ": " + *why +
+                           " (--memory-limit sets the limit; 0: none)");
+      }
+    }
     t_sink += seconds_since(ts);
-  });
+  }, &vp);
   const double t_vox_total = seconds_since(t);
   memory.push_back(memory_mark("voxelize_reduce"));
   nlohmann::json reducer_bytes = nlohmann::json::object();
@@ -189,6 +205,10 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
   j["memory_by_stage"] = memory;
   j["reducer_bytes"] = reducer_bytes;  // before the reducer's finish
   j["peak_rss_bytes"] = peak_rss_bytes();
+  j["memory_limit"] = {{"bytes", limit},
+                       {"source", cfg.memory_limit == kMemoryLimitAuto ? "auto: resident + MemAvailable at the start"
+                                  : cfg.memory_limit == 0                ? "none"
+                                                                         : "--memory-limit"}};
   return j;
 }
 

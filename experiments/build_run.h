@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/grid.h"
+#include "common/memory_guard.h"
 #include "structures/encode_all.h"
 
 namespace ssv {
@@ -24,6 +25,9 @@ struct BuildConfig {
   int threads = 1;
   bool progress = false;            // a progress line on stderr
   RootPlacement placement = RootPlacement::kCentred;  // recorded in build.json's grid
+  // Resident bytes the voxelization and reduction may reach (common/memory_guard.h):
+  // kMemoryLimitAuto (resident + MemAvailable at the start), 0 for none.
+  uint64_t memory_limit = kMemoryLimitAuto;
 };
 
 struct BuildOutcome {

@@ -119,6 +119,7 @@ struct ChunkSetter {
 
 class Voxelizer {
  public:
+  void set_progress(VoxelizeProgress* p) { progress_ = p; }
   Voxelizer(const TriangleSoup& soup, const GridSpec& grid, int threads)
       : soup_(soup), grid_(grid), threads_(std::max(1, threads)) {
     if (grid.levels < kMinLevels || grid.levels > kMaxLevels)
@@ -231,7 +232,13 @@ class Voxelizer {
     }
   }
 
-  void consume(const std::vector<Brick>& bricks, const BrickSink& sink) {
+  void consume(size_t g, const std::vector<Brick>& bricks, const BrickSink& sink) {
+    if (progress_) {
+      progress_->chunks_done = g + 1;
+      progress_->chunks_total = chunks_.size();
+      progress_->entries_done = chunks_[g].end;
+      progress_->entries_total = bins_.size();
+    }
     if (bricks.empty()) return;
     stats_.bricks += bricks.size();
     for (const Brick& b : bricks) stats_.voxels += static_cast<uint64_t>(std::popcount(b.bits));
@@ -247,7 +254,7 @@ class Voxelizer {
       std::vector<Brick> out;
       for (size_t g = 0; g < M; ++g) {
         do_chunk(g, cw, s, out);
-        consume(out, sink);
+        consume(g, out, sink);
       }
       return;
     }
@@ -321,7 +328,7 @@ class Voxelizer {
           sl.ready.wait(r, std::memory_order_acquire);
         }
         if (abort.load()) break;
-        consume(sl.bricks, sink);
+        consume(g, sl.bricks, sink);
         consumed.store(g + 1, std::memory_order_release);
         consumed.notify_all();
       }
@@ -345,12 +352,15 @@ class Voxelizer {
   std::vector<BinEntry> bins_;
   std::vector<ChunkRange> chunks_;
   VoxelizeStats stats_;
+  VoxelizeProgress* progress_ = nullptr;
 };
 
 }  // namespace
 
-VoxelizeStats voxelize(const TriangleSoup& soup, const GridSpec& grid, int threads, const BrickSink& sink) {
+VoxelizeStats voxelize(const TriangleSoup& soup, const GridSpec& grid, int threads, const BrickSink& sink,
+                       VoxelizeProgress* progress) {
   Voxelizer v(soup, grid, threads);
+  v.set_progress(progress);
   return v.run(sink);
 }
 

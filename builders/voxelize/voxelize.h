@@ -20,12 +20,21 @@ struct VoxelizeStats {
   uint64_t bin_entries = 0;  // (chunk, triangle) pairs after binning
 };
 
+// How far the emission is, updated on the sink's thread just before each chunk's bricks
+// are sunk: the bin entries (chunk, triangle pairs) measure each chunk's work, so
+// entries_done / entries_total is the share of the voxelization done.
+struct VoxelizeProgress {
+  uint64_t chunks_done = 0, chunks_total = 0;
+  uint64_t entries_done = 0, entries_total = 0;
+};
+
 // Receives consecutive runs of bricks; across calls the codes strictly increase. Called
 // on the thread that called voxelize().
 using BrickSink = std::function<void(std::span<const Brick>)>;
 
 // Deterministic: the same bricks, in the same order, for any thread count.
-VoxelizeStats voxelize(const TriangleSoup& soup, const GridSpec& grid, int threads, const BrickSink& sink);
+VoxelizeStats voxelize(const TriangleSoup& soup, const GridSpec& grid, int threads, const BrickSink& sink,
+                       VoxelizeProgress* progress = nullptr);
 
 // The triangle's vertices in grid space: voxel (i,j,k) is the cube [i,i+1]x[j,j+1]x[k,k+1].
 struct GridTriangle {
