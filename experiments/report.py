@@ -444,8 +444,12 @@ class Report:
                               nodes_over_svdag=ratio(r.nodes, b.nodes) if b else None)
             out.append(row)
             onoff = {True: "on", False: "off", None: "-"}
-            rows.append([r.scene, res_label(r.res), PAPER_NAME.get(r.structure, r.structure), row["layout"],
-                         "on" if row["symmetry"] else "off", r.matching, onoff[r.compaction], r.ordering or "-",
+            # The ablation axes describe the paper's five; a structure past them (cube48, ...)
+            # has its own scheme, named in `ssvdag formats`: its axis cells stay empty.
+            known = r.structure in PAPER_NAME
+            rows.append([r.scene, res_label(r.res), PAPER_NAME.get(r.structure, r.structure),
+                         row["layout"] if known else "-", ("on" if row["symmetry"] else "off") if known else "-",
+                         r.matching if known else "-", onoff[r.compaction], r.ordering or "-",
                          f"{r.leaf}^3" if r.leaf else "-", fint(r.nodes), fint(r.bytes), N(r.bpv), ffix(row["bytes_over_svdag"], 3),
                          ffix(row["nodes_over_svdag"], 3)])
         self.add(md_table(["scene", "res", "structure", "layout", "symmetry", "matching", "pointer compaction",
