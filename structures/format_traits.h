@@ -16,6 +16,9 @@ namespace ssv {
     static ssv_uint root(ssv_buf_t b) { return prefix##_root(b); }                                           \
     static ssv_uint root_tag(ssv_buf_t b) { return prefix##_root_tag(b); }                                   \
     static ssv_uint child_mask(ssv_buf_t b, ssv_uint l, ssv_uint n) { return prefix##_child_mask(b, l, n); } \
+    static ssv_uint has_child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s) {                             \
+      return prefix##_has_child(b, l, n, s);                                                                 \
+    }                                                                                                        \
     static ssv_uint child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s, ssv_uint& t) {                     \
       return prefix##_child(b, l, n, s, t);                                                                  \
     }                                                                                                        \

@@ -62,7 +62,8 @@ struct FormatEntry {
   bool default_build = true;
   // The layout header (valid C++ and GLSL; the source of truth of the bytes), relative to
   // the source root, and the prefix of its format interface functions (<prefix>_root,
-  // _root_tag, _child_mask, _child, _leaf), which the GL program binds to the traversal.
+  // _root_tag, _child_mask, _has_child, _child, _leaf), which the GL program binds to the
+  // traversal (which tests one child with _has_child; _child_mask lists them all).
   const char* layout_header = "";
   const char* layout_prefix = "";  // empty: not traversable
   // Its pointer transforms are not (only) the 8 reflections: the layout header defines

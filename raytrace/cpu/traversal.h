@@ -32,15 +32,18 @@ struct Traversal {
       return a ^ state;
   }
   static float floor(float x) { return std::floor(x); }
-  static float clamp(float x, float lo, float hi) { return std::min(std::max(x, lo), hi); }
+  // NaN gives lo (max(lo, NaN) is lo), so a clamped value always converts to int.
+  static float clamp(float x, float lo, float hi) { return std::min(hi, std::max(lo, x)); }
   static float min(float a, float b) { return std::min(a, b); }
+  static int min(int a, int b) { return std::min(a, b); }
+  static int findMSB(uint32_t x) { return x == 0 ? -1 : 31 - __builtin_clz(x); }
   static bool isinf(float x) { return std::isinf(x); }
 #define SSV_TFUNC static
 #define SSV_PRECISE
 #define SSV_INF std::numeric_limits<float>::infinity()
 #define FMT_ROOT(b) F::root(b)
 #define FMT_ROOT_TAG(b) F::root_tag(b)
-#define FMT_CHILD_MASK(b, l, n) F::child_mask(b, l, n)
+#define FMT_HAS_CHILD(b, l, n, s) F::has_child(b, l, n, s)
 #define FMT_CHILD(b, l, n, s, t) F::child(b, l, n, s, t)
 #define FMT_LEAF(b, n, lo, hi) F::leaf(b, n, lo, hi)
 #define FMT_COMPOSE(state, tag) compose(state, tag)
@@ -51,7 +54,7 @@ struct Traversal {
 #undef SSV_INF
 #undef FMT_ROOT
 #undef FMT_ROOT_TAG
-#undef FMT_CHILD_MASK
+#undef FMT_HAS_CHILD
 #undef FMT_CHILD
 #undef FMT_LEAF
 #undef FMT_COMPOSE

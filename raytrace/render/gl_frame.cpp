@@ -59,7 +59,7 @@ std::string program_source(Format f, bool shading, size_t chunks, int chunk_shif
   s += inline_embedded(e.layout_header);
   s += "#define FMT_ROOT(b) " + p + "_root(b)\n"
        "#define FMT_ROOT_TAG(b) " + p + "_root_tag(b)\n"
-       "#define FMT_CHILD_MASK(b, l, n) " + p + "_child_mask(b, l, n)\n"
+       "#define FMT_HAS_CHILD(b, l, n, s) " + p + "_has_child(b, l, n, s)\n"
        "#define FMT_CHILD(b, l, n, s, t) " + p + "_child(b, l, n, s, t)\n"
        "#define FMT_LEAF(b, n, lo, hi) " + p + "_leaf(b, n, lo, hi)\n";
   if (e.transforms)

@@ -9,7 +9,7 @@
    happen together (no axis bias).
 
    The traversal only calls the format interface, bound by the includer:
-     FMT_ROOT(buf), FMT_ROOT_TAG(buf), FMT_CHILD_MASK(buf, level, node),
+     FMT_ROOT(buf), FMT_ROOT_TAG(buf), FMT_HAS_CHILD(buf, level, node, slot),
      FMT_CHILD(buf, level, node, slot, tag), FMT_LEAF(buf, node, lo, hi)
    and, for a format whose pointer transforms are not only the 8 reflections,
      FMT_COMPOSE(state, tag)  the state of a child: the path's transform after the pointer's
@@ -37,11 +37,13 @@ SSV_TFUNC float ssv_tplane(float p, float o, float inv) {
 }
 
 /* Largest cell c in [lo, hi] with c == lo or tplane(c) <= t: the cell the ray is in on
-   this axis at time t. Starts from an estimate and corrects it with the exact predicate,
-   so the estimate's rounding never matters. */
+   this axis at time t. Starts from an estimate and corrects it with the exact predicate
+   (monotone in c, as rounding is), so the estimate's rounding never matters. The clamp
+   comes first (a NaN or infinite estimate becomes lo), then the conversion truncates a
+   value >= 0, which is its floor: no floor call, and always a defined conversion. */
 SSV_TFUNC int ssv_cell_at(float o, float d, float inv, float t, int lo, int hi) {
   float e = o + t * d;
-  int c = int(floor(clamp(e, float(lo), float(hi))));
+  int c = int(clamp(e, float(lo), float(hi)));
   while (c < hi && ssv_tplane(float(c + 1), o, inv) <= t) c = c + 1;
   while (c > lo && ssv_tplane(float(c), o, inv) > t) c = c - 1;
   return c;
@@ -104,7 +106,8 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
       o[a] = p;
       if (!(o[a] < fn)) return h;
       if (o[a] < 0.0) o[a] = 0.0;
-      cell[a] = int(floor(o[a]));
+      /* In [0, n) here, so the truncation is the floor. */
+      cell[a] = int(o[a]);
     }
   }
   float tlimit = ray.tmax - tin;
@@ -128,17 +131,21 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
       h.bound_reached = 1u;
       return h;
     }
-    /* Pop to the deepest stacked node that still contains the cell. */
-    while (depth > 0) {
-      int s = int(levels) - depth;
-      if ((cell[0] >> s) == (int(h.x) >> s) && (cell[1] >> s) == (int(h.y) >> s) && (cell[2] >> s) == (int(h.z) >> s))
-        break;
-      depth = depth - 1;
-    }
+    /* Pop to the deepest stacked node that still contains the cell, in one step: the
+       node at depth k holds the cells that agree with the previous one above bit
+       levels - k - 1, so the highest differing bit gives the deepest such depth. */
+    uint diff = (uint(cell[0]) ^ h.x) | (uint(cell[1]) ^ h.y) | (uint(cell[2]) ^ h.z);
+    if (diff != 0u) depth = min(depth, int(levels) - 1 - findMSB(diff));
     h.x = uint(cell[0]);
     h.y = uint(cell[1]);
     h.z = uint(cell[2]);
-    /* Descend until the cell's voxel is found set, or an empty cube of side `size`. */
+    /* Descend until the cell's voxel is found set, or an empty cube of side `size`. The
+       cell coordinates are shifted so that the bit that picks the child at the current
+       depth is the top bit: one constant shift per level instead of three variable ones. */
+    uint sh = uint(32 - int(levels) + depth);
+    uint ux = uint(cell[0]) << sh;
+    uint uy = uint(cell[1]) << sh;
+    uint uz = uint(cell[2]) << sh;
     int size = 0;
     while (size == 0) {
       if (depth == leaf) {
@@ -165,13 +172,14 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
         uint byte = ((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu;
         size = byte == 0u ? 2 : 1;
       } else {
-        int s = int(levels) - depth - 1;
-        uint a = uint((cell[0] >> s) & 1) | (uint((cell[1] >> s) & 1) << 1u) | (uint((cell[2] >> s) & 1) << 2u);
+        uint a = (ux >> 31u) | ((uy >> 31u) << 1u) | ((uz >> 31u) << 2u);
         uint slot = FMT_SLOT(state[depth], a);
-        uint mask = FMT_CHILD_MASK(buf, uint(depth), node[depth]);
-        if (((mask >> slot) & 1u) == 0u) {
-          size = 1 << s;
+        if (FMT_HAS_CHILD(buf, uint(depth), node[depth], slot) == 0u) {
+          size = 1 << (int(levels) - depth - 1);
         } else {
+          ux = ux << 1u;
+          uy = uy << 1u;
+          uz = uz << 1u;
           uint tag;
           uint child = FMT_CHILD(buf, uint(depth), node[depth], slot, tag);
           depth = depth + 1;
@@ -194,7 +202,8 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
       if (ssv_tplane(float(q[a]), o[a], inv[a]) == texit) {
         cell[a] = q[a];
         axis = a;
-      } else {
+      } else if (size > 1) {
+        /* In a cube of side 1 the other axes cannot move: no search. */
         int c = ssv_cell_at(o[a], d[a], inv[a], texit, cell[a], q[a] - 1);
         /* A plane inside the cube crossed at exactly texit belongs to the same event. */
         if (c != cell[a] && ssv_tplane(float(c), o[a], inv[a]) == texit) axis = a;

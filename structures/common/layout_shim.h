@@ -40,9 +40,29 @@ struct ssv_buf_t {
 SSV_FUNC ssv_uint ssv_read32(SSV_BUF buf, ssv_uint i) { return buf.words[i]; }
 #endif
 
+/* On a little-endian host the C++ build reads half-words (and pairs of them) directly, one
+   load instead of a load, shift and mask per read: the same values as the word arithmetic
+   that GLSL and big-endian hosts use. */
+#if !defined(SSV_GLSL) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+SSV_FUNC ssv_uint ssv_read16(SSV_BUF buf, ssv_uint i) {
+  uint16_t v;
+  __builtin_memcpy(&v, reinterpret_cast<const char*>(buf.words) + 2u * uint64_t(i), 2);
+  return v;
+}
+/* Half-words i and i + 1 as one value, i's in the high half. */
+SSV_FUNC ssv_uint ssv_read16_pair(SSV_BUF buf, ssv_uint i) {
+  uint32_t v;
+  __builtin_memcpy(&v, reinterpret_cast<const char*>(buf.words) + 2u * uint64_t(i), 4);
+  return (v << 16u) | (v >> 16u);
+}
+#else
 SSV_FUNC ssv_uint ssv_read16(SSV_BUF buf, ssv_uint i) {
   return (ssv_read32(buf, i >> 1u) >> ((i & 1u) * 16u)) & 0xFFFFu;
 }
+SSV_FUNC ssv_uint ssv_read16_pair(SSV_BUF buf, ssv_uint i) {
+  return (ssv_read16(buf, i) << 16u) | ssv_read16(buf, i + 1u);
+}
+#endif
 
 /* Voxel v (6-bit Morton index in its 4^3 brick) of a brick stored as two words, seen
    through reflection state t: mirroring axis a flips index bits a and a+3. */

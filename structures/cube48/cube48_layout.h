@@ -60,6 +60,12 @@ SSV_FUNC ssv_uint cube48_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) 
   return m;
 }
 
+/* 1 if stored child `slot` is present (its code is not 00): the traversal's test at every
+   descent, without gathering the whole mask. */
+SSV_FUNC ssv_uint cube48_has_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot) {
+  return ((ssv_read16(buf, node) >> (2u * slot)) & 3u) != 0u ? 1u : 0u;
+}
+
 /* Half-word index of stored child `slot` (present) of the inner node at half-word `node`
    of `level`, and the pointer's transform in `tag`. */
 SSV_FUNC ssv_uint cube48_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot, SSV_OUT(ssv_uint) tag) {

@@ -9,6 +9,9 @@ SSV_FUNC ssv_uint esvdag_root_tag(SSV_BUF buf) { return 0u; }
 SSV_FUNC ssv_uint esvdag_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) {
   return ssvdag_child_mask(buf, level, node);
 }
+SSV_FUNC ssv_uint esvdag_has_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot) {
+  return ssvdag_has_child(buf, level, node, slot);
+}
 SSV_FUNC ssv_uint esvdag_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot, SSV_OUT(ssv_uint) tag) {
   ssv_uint ignored;
   ssv_uint c = ssvdag_child(buf, level, node, slot, ignored);

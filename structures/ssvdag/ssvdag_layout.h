@@ -62,11 +62,19 @@ SSV_FUNC ssv_uint ssvdag_pointer_halves_before(ssv_uint header, ssv_uint slot) {
 SSV_FUNC ssv_uint ssvdag_node_halves(ssv_uint header) { return 1u + ssvdag_pointer_halves_before(header, 8u); }
 
 SSV_FUNC ssv_uint ssvdag_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) {
+  /* Bit s set where code s is not 00: OR each code's two bits, then gather the eight
+     even bits into one byte. */
   ssv_uint h = ssv_read16(buf, node);
-  ssv_uint m = 0u;
-  for (ssv_uint s = 0u; s < 8u; ++s)
-    if (((h >> (2u * s)) & 3u) != 0u) m |= 1u << s;
-  return m;
+  ssv_uint m = (h | (h >> 1u)) & 0x5555u;
+  m = (m | (m >> 1u)) & 0x3333u;
+  m = (m | (m >> 2u)) & 0x0F0Fu;
+  return (m | (m >> 4u)) & 0x00FFu;
+}
+
+/* 1 if child `slot` is present (its code is not 00): the traversal's test at every
+   descent, without gathering the whole mask. */
+SSV_FUNC ssv_uint ssvdag_has_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot) {
+  return ((ssv_read16(buf, node) >> (2u * slot)) & 3u) != 0u ? 1u : 0u;
 }
 
 /* Half-word index of child `slot` (present) of the inner node at half-word `node` of
@@ -75,16 +83,15 @@ SSV_FUNC ssv_uint ssvdag_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_u
   ssv_uint h = ssv_read16(buf, node);
   ssv_uint code = (h >> (2u * slot)) & 3u;
   ssv_uint p = node + 1u + ssvdag_pointer_halves_before(h, slot);
-  ssv_uint offset;
-  if (code == 1u) {
-    ssv_uint v = ssv_read16(buf, p);
-    tag = v >> 13u;
-    offset = v & 0x1FFFu;
-  } else {
-    ssv_uint v = (ssv_read16(buf, p) << 16u) | ssv_read16(buf, p + 1u);
-    tag = v >> 29u;
-    offset = (v & 0x1FFFFFFFu) | ((code & 1u) << 29u);
-  }
+  /* Short or long, without a branch (the kind varies from child to child, so a branch
+     mispredicts): one read of two half-words, ending at a short pointer (after the
+     header or an earlier pointer) or starting at a long one, so it never leaves the
+     node, even in a malformed buffer. */
+  bool is_short = code == 1u;
+  ssv_uint v = ssv_read16_pair(buf, is_short ? p - 1u : p);
+  v = is_short ? v << 16u : v;
+  tag = v >> 29u;
+  ssv_uint offset = is_short ? ((v >> 16u) & 0x1FFFu) : ((v & 0x1FFFFFFFu) | ((code & 1u) << 29u));
   ssv_uint child_level = level + 1u;
   ssv_uint scale = (child_level + 1u == ssvdag_level_count(buf) && ssvdag_leaf2(buf) == 0u) ? 4u : 1u;
   return ssvdag_level_start(buf, child_level) + offset * scale;

@@ -43,6 +43,11 @@ SSV_FUNC ssv_uint svdag_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) {
   return ssv_read32(buf, node) & 0xFFu;
 }
 
+/* 1 if child `slot` is present: the traversal's test at every descent (a whole mask is
+   only needed to list the children). */
+SSV_FUNC ssv_uint svdag_has_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot) {
+  return (ssv_read32(buf, node) >> slot) & 1u;
+}
 /* Word index of the pointer to child `slot` (which must be present). */
 SSV_FUNC ssv_uint svdag_pointer_word(ssv_uint header, ssv_uint node, ssv_uint slot) {
   return node + 1u + ssv_popcount(header & 0xFFu & ((1u << slot) - 1u));

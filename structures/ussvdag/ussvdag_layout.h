@@ -16,6 +16,10 @@ SSV_FUNC ssv_uint ussvdag_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node)
   return ssv_read32(buf, node) & 0xFFu;
 }
 
+SSV_FUNC ssv_uint ussvdag_has_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot) {
+  return svdag_has_child(buf, level, node, slot);
+}
+
 SSV_FUNC ssv_uint ussvdag_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot, SSV_OUT(ssv_uint) tag) {
   ssv_uint header = ssv_read32(buf, node);
   tag = (header >> (8u + 3u * slot)) & 7u;

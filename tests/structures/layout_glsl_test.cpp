@@ -43,7 +43,7 @@ TEST(LayoutGlsl, EveryTraversableLayoutCompilesAsGlsl450) {
            "  uint lo, hi;\n"
            "  " + fmt + "_leaf(0u, c, lo, hi);\n"
            "  ssv_out[0] = " + fmt + "_child_mask(0u, 0u, root) + " + fmt + "_root_tag(0u) + tag +\n"
-           "               ssv_brick_voxel(lo, hi, 5u, tag);\n";
+           "               " + fmt + "_has_child(0u, 0u, root, 3u) + ssv_brick_voxel(lo, hi, 5u, tag);\n";
     if (e->transforms) src += "  ssv_out[1] = " + fmt + "_compose(tag, 5u) + " + fmt + "_slot(tag, 3u);\n";
     src += "}\n";
     const std::string name = e->name;

@@ -44,6 +44,7 @@ TEST(Registry, TraversableLayoutsAreEmbedded) {
     ++traversable;
     const std::string src = inline_embedded(e->layout_header);
     EXPECT_NE(src.find(std::string(e->layout_prefix) + "_child_mask"), std::string::npos) << e->name;
+    EXPECT_NE(src.find(std::string(e->layout_prefix) + "_has_child"), std::string::npos) << e->name;
     EXPECT_NE(src.find(std::string(e->layout_prefix) + "_leaf"), std::string::npos) << e->name;
   }
   EXPECT_GT(traversable, 0);
