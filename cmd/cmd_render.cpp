@@ -91,6 +91,7 @@ Action add_render(CLI::App& app) {
                         {"frames", r.frame_seconds.size()},
                         {"frame_seconds", r.frame_seconds},
                         {"clock", r.clock},
+                        {"frame_cpu_seconds", r.cpu_seconds},
                         {"median_frame_seconds", med},
                         {"fps", med > 0 ? 1.0 / med : 0.0},
                         {"primary_rays", r.primary_rays},

@@ -5,9 +5,12 @@ Each arm is `LABEL=BINARY:FILE` (BINARY the ssvdag executable, FILE the .ssv str
 every round renders each arm once, in alternating order (A B, then B A, so a drift of the
 shared machine's speed within a round cancels), on the same view and rays. The report is,
 per arm against the first, the median of the per-round frame-time ratios with its 95 %
-bootstrap interval (report_stats.paired_ratio), and whether every arm traced the same
-voxels (hit_voxel_hash) when they trace the same file. Only ratios from one interleaved
-run mean anything on a shared machine.
+bootstrap interval (report_stats.paired_ratio), both of the median frame time (wall
+clock) and of the frames' CPU time (`frame_cpu_seconds` of the record: the process's CPU
+time across each frame, all threads; with -j 1 far less disturbed by other processes on a
+shared machine than the wall clock; binaries without it give the whole process's), and
+whether the two arms traced the same voxels (hit_voxel_hash). Only ratios from one
+interleaved run mean anything on a shared machine.
 
   /usr/bin/python3 experiments/ab_trace.py --rounds 7 \\
       base=/work/wt-trace-base/build/ssvdag:conf13.ssvdag.ssv \\
@@ -16,6 +19,7 @@ run mean anything on a shared machine.
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -25,10 +29,19 @@ from report_stats import paired_ratio  # noqa: E402
 
 
 def run_arm(binary, path, extra, frames, png):
+    """(median frame seconds, process CPU seconds, hit hash) of one render."""
     cmd = [binary, "render", path, "--backend", "cpu", "--frames", str(frames), "--json", "-o", png] + extra
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-    rec = json.loads(out.strip().splitlines()[-1])
-    return rec["median_frame_seconds"], rec["hit_voxel_hash"]
+    with tempfile.TemporaryFile("w+") as out:
+        proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.DEVNULL)
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode})")
+        out.seek(0)
+        rec = json.loads(out.read().strip().splitlines()[-1])
+    # The frames' own CPU time where the binary records it, else the whole process's.
+    cpu = statistics.median(rec["frame_cpu_seconds"]) if rec.get("frame_cpu_seconds") else usage.ru_utime + usage.ru_stime
+    return rec["median_frame_seconds"], cpu, rec["hit_voxel_hash"]
 
 
 def main():
@@ -38,9 +51,9 @@ def main():
     ap.add_argument("--ratio", action="append", default=[], metavar="A/B",
                     help="also report arm A against arm B (default: every arm against the first)")
     ap.add_argument("arms", nargs="+", help="LABEL=BINARY:FILE, then -- and the render options")
-    args, extra = ap.parse_known_args()
-    if extra and extra[0] == "--":
-        extra = extra[1:]
+    argv = sys.argv[1:]
+    cut = argv.index("--") if "--" in argv else len(argv)
+    args, extra = ap.parse_args(argv[:cut]), argv[cut + 1:]
     arms = []
     for a in args.arms:
         label, rest = a.split("=", 1)
@@ -49,22 +62,27 @@ def main():
     if len(arms) < 2:
         ap.error("need two arms at least")
     times = {a[0]: [] for a in arms}
+    cpu = {a[0]: [] for a in arms}
     hashes = {a[0]: set() for a in arms}
     with tempfile.TemporaryDirectory() as tmp:
         png = os.path.join(tmp, "ab.png")
         for r in range(args.rounds):
             order = arms if r % 2 == 0 else list(reversed(arms))
             for label, binary, path in order:
-                t, h = run_arm(binary, path, extra, args.frames, png)
+                t, c, h = run_arm(binary, path, extra, args.frames, png)
                 times[label].append(t)
+                cpu[label].append(c)
                 hashes[label].add(h)
             print(f"round {r + 1}: " + "  ".join(f"{a[0]} {times[a[0]][-1] * 1e3:.1f} ms" for a in arms), flush=True)
-    pairs = [(a[0], arms[0][0]) for a in arms[1:]] + [tuple(r.split("/", 1)) for r in args.ratio]
+    pairs = [(a[0], arms[0][0]) for a in arms[1:]]
+    pairs += [p for p in (tuple(r.split("/", 1)) for r in args.ratio) if p not in pairs]
     for num, den in pairs:
-        med, lo, hi, _ = paired_ratio(times[num], times[den])
         same = "same voxels" if hashes[num] == hashes[den] else "different voxels"
-        iv = "no interval" if lo is None else f"95 % [{lo:.3f}, {hi:.3f}]"
-        print(f"{num}/{den}: median {med:.3f}, {iv}, {len(times[den])} pairs, {same}")
+        parts = []
+        for what, xs in (("frame", times), ("CPU", cpu)):
+            med, lo, hi, _ = paired_ratio(xs[num], xs[den])
+            parts.append(f"{what} {med:.3f}" + ("" if lo is None else f" [{lo:.3f}, {hi:.3f}]"))
+        print(f"{num}/{den}: " + ", ".join(parts) + f" (median, 95 %), {len(times[den])} pairs, {same}")
     for label, _, _ in arms:
         if len(hashes[label]) != 1:
             print(f"{label}: hit hash varied between rounds: {sorted(hashes[label])}")

@@ -27,6 +27,9 @@ struct RenderOutput {
   std::vector<uint8_t> lit;
   std::vector<double> frame_seconds;  // per frame, by `clock`
   std::vector<double> wall_seconds;   // per frame, steady clock around the frame
+  // Per frame, the process's CPU time (all threads; CPU backend only): with one thread a
+  // measure of the frame's work that other processes on a shared machine barely disturb.
+  std::vector<double> cpu_seconds;
   std::string clock = "steady_clock";
   uint64_t primary_rays = 0, shadow_rays = 0, hit_pixels = 0, lit_pixels = 0;
   uint64_t max_iterations = 0;    // largest loop count of any ray

@@ -2,6 +2,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <thread>
 
 #include "common/errors.h"
@@ -62,6 +63,14 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
+namespace {
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+}  // namespace
+
 double hit_fraction(const RenderOutput& o) { return o.primary_rays ? double(o.hit_pixels) / double(o.primary_rays) : 0.0; }
 double lit_fraction(const RenderOutput& o) { return o.hit_pixels ? double(o.lit_pixels) / double(o.hit_pixels) : 0.0; }
 
@@ -85,6 +94,7 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   out.rgba.assign(n, 0);
   for (int f = 0; f < std::max(1, req.frames); ++f) {
     const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = process_cpu_seconds();
     out.hits = trace_rays(s, rays, req.threads);
     shadow.clear();
     shadow_pixel.clear();
@@ -117,6 +127,7 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
     for (auto& th : pool) th.join();
     out.frame_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     out.wall_seconds.push_back(out.frame_seconds.back());
+    out.cpu_seconds.push_back(process_cpu_seconds() - cpu_start);
     out.shadow_rays = sh.size();
     for (const auto& x : sh) out.max_iterations = std::max<uint64_t>(out.max_iterations, x.iterations), out.bound_reached |= x.bound_reached;
   }

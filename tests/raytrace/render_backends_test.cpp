@@ -62,6 +62,7 @@ TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
         req.view = named_view(std::string("proc:") + scene, cam);
         const RenderOutput c = render_cpu(s, req);
         const RenderOutput g = render_gl(s, req);
+        ASSERT_EQ(c.cpu_seconds.size(), c.frame_seconds.size()) << "each CPU frame records its CPU time";
         ASSERT_EQ(c.hits.size(), g.hits.size());
         size_t hits = 0, colour_off = 0;
         for (size_t i = 0; i < c.hits.size(); ++i) {
