@@ -1,6 +1,7 @@
 // Ray tracing speed per format on the same rays: the C++ reference tracer and the GL
-// compute tracer (llvmpipe here). Each family traces one procedural scene's view; the
-// rays are identical across formats, so time ratios to SVDAG are like for like.
+// compute tracer (llvmpipe here). Each family traces one procedural scene's view (the
+// CPU one also its interior view, primary rays); the rays are identical across formats,
+// so time ratios to SVDAG are like for like.
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -45,14 +46,14 @@ const std::vector<Structure>& structures(const std::string& scene, int levels) {
   return cache[{scene, levels}] = encode_all(r, EncodeInput{g, r.svo.voxels}, req);
 }
 
-void BM_TraceCpu(benchmark::State& state, std::string scene, int levels, int format_index, bool shadows) {
+void BM_TraceCpu(benchmark::State& state, std::string scene, std::string view, int levels, int format_index, bool shadows) {
   const Structure& s = structures(scene, levels)[size_t(format_index)];
   RenderRequest req;
   req.width = 256;
   req.height = 144;
   req.threads = 1;
   req.shadows = shadows;
-  req.view = named_view("proc:" + scene, "overview");
+  req.view = named_view("proc:" + scene, view);
   uint64_t rays = 0;
   for (auto _ : state) {
     const RenderOutput o = render_cpu(s, req);
@@ -92,7 +93,13 @@ const bool registered = [] {
     for (int f = 0; f < int(traced().size()); ++f) {
       const std::string name = std::string(format_name(traced()[size_t(f)]));
       benchmark::RegisterBenchmark(("BM_TraceCpu/" + std::string(scene) + "/" + name + "/levels:9").c_str(), BM_TraceCpu,
-                                   std::string(scene), 9, f, true)
+                                   std::string(scene), std::string("overview"), 9, f, true)
+          ->Unit(benchmark::kMillisecond)
+          ->MinTime(0.3);
+      // The interior view, primary rays only: the walk through rooms that the paper's
+      // format ratios are quoted for (the overview mostly enters from outside).
+      benchmark::RegisterBenchmark(("BM_TraceCpu/" + std::string(scene) + "/inside/" + name + "/levels:9").c_str(),
+                                   BM_TraceCpu, std::string(scene), std::string("inside"), 9, f, false)
           ->Unit(benchmark::kMillisecond)
           ->MinTime(0.3);
       benchmark::RegisterBenchmark(("BM_TraceGl/" + std::string(scene) + "/" + name + "/levels:9").c_str(), BM_TraceGl,
