@@ -4,7 +4,7 @@ depth error against Embree on the same rays, both trace times, and one plot pane
 import statistics
 from collections import OrderedDict
 
-from report_records import N, PAPER_NAME, ffix, fint, get, md_table, ms, num, pos, ratio, res_label, sort_struct, tick
+from report_records import DAGS, N, PAPER_NAME, ffix, fint, get, md_table, ms, num, pos, ratio, res_label, sort_struct, tick
 
 # A panel holds at most this many series, so its colours stay distinct and readable.
 MAX_SERIES = 6
@@ -113,7 +113,9 @@ def plot_accuracy(rep, rows):
                          label=f"{cam} p99")
         top.set_title(scene, fontsize=9)
         top.set_ylabel(f"depth error ({'scene diagonals' if unit == 'diagonal' else 'voxels'})")
-        structs = sorted({r["structure"] for r in rs if pos(r["trace_seconds"])}, key=sort_struct)
+        # The merged structures first: a panel short of room drops the trace baselines (psvo).
+        structs = sorted({r["structure"] for r in rs if pos(r["trace_seconds"])},
+                         key=lambda s: (s not in DAGS, sort_struct(s)))
         keep_s = structs[:MAX_SERIES - 1]
         dropped += [f"{scene} {s}" for s in structs[len(keep_s):]]
         for s in keep_s:
