@@ -20,6 +20,8 @@
 #include <string_view>
 #include <vector>
 
+#include "common/pod_vector.h"
+
 namespace ssv {
 
 enum class Matching : uint8_t {
@@ -37,11 +39,13 @@ struct ChildRef {
   uint8_t tag = 0;
 };
 
+// PodVector, not std::vector: a level grows to gigabytes at 256K^3 and must not hold two
+// copies of itself while it grows.
 struct DagLevel {
-  std::vector<uint32_t> words;
-  std::vector<uint32_t> first;       // node id -> index of its header word
-  std::vector<uint8_t> stabilizer;   // node id -> subgroup used for matching (SymDag only)
-  std::vector<uint32_t> refs;        // node id -> pointers to it from the level above
+  PodVector<uint32_t> words;
+  PodVector<uint32_t> first;       // node id -> index of its header word
+  PodVector<uint8_t> stabilizer;   // node id -> subgroup used for matching (SymDag only)
+  PodVector<uint32_t> refs;        // node id -> pointers to it from the level above
 
   size_t size() const { return first.size(); }
   uint32_t header(uint32_t id) const { return words[first[id]]; }

@@ -71,16 +71,18 @@ uint64_t hash_words(const uint32_t* w, size_t n) {
   return h ^ (h >> 31);
 }
 
-// Open-addressing hash-cons table over the records of one DagLevel. A slot holds 32
-// hash bits (which also pick the home slot) and id + 1, so most mismatches never touch
-// the records and growing needs no rehash of the records.
+// Open-addressing hash-cons table over the records of one DagLevel, which holds every
+// record of the level. A slot holds 32 hash bits (which also pick the home slot) and
+// id + 1, so most mismatches never touch the records. Growing frees the old slots first
+// and rehashes the level's records, so a table never has two copies alive, and the load
+// may reach 3/4: at 256K^3 the tables are the builder's largest part after the graphs.
 class NodeTable {
  public:
   NodeTable() : slots_(1024, 0) {}
 
   // The id of the record key[0..n) in `level`, appending it when new.
   uint32_t intern(DagLevel& level, const uint32_t* key, size_t n, uint8_t stab, bool store_stab) {
-    const uint32_t h = uint32_t(hash_words(key, n) >> 32);
+    const uint32_t h = hash32(key, n);
     size_t i;
     if (const int64_t id = probe(level, key, n, h, &i); id >= 0) return uint32_t(id);
     if (level.first.size() >= 0xFFFFFFFEu || level.words.size() + n > 0xFFFFFFFFu)
@@ -90,7 +92,7 @@ class NodeTable {
     level.words.insert(level.words.end(), key, key + n);
     if (store_stab) level.stabilizer.push_back(stab);
     slots_[i] = uint64_t(h) << 32 | (uint64_t(id) + 1);
-    if (++count_ * 2 > slots_.size()) grow();
+    if (++count_ * 4 > slots_.size() * 3) grow(level);
     return id;
   }
 
@@ -99,10 +101,12 @@ class NodeTable {
   // The id of the record key[0..n) in `level`, or -1 when it is not there.
   int64_t find(const DagLevel& level, const uint32_t* key, size_t n) const {
     size_t i;
-    return probe(level, key, n, uint32_t(hash_words(key, n) >> 32), &i);
+    return probe(level, key, n, hash32(key, n), &i);
   }
 
  private:
+  static uint32_t hash32(const uint32_t* key, size_t n) { return uint32_t(hash_words(key, n) >> 32); }
+
   // Full record comparison behind the 32 hash bits: a hash collision never merges.
   int64_t probe(const DagLevel& level, const uint32_t* key, size_t n, uint32_t h, size_t* slot) const {
     const size_t mask = slots_.size() - 1;
@@ -120,19 +124,22 @@ class NodeTable {
     return -1;
   }
 
-  void grow() {
-    std::vector<uint64_t> old(slots_.size() * 2, 0);
-    old.swap(slots_);
-    const size_t mask = slots_.size() - 1;
-    for (uint64_t e : old) {
-      if (!e) continue;
-      size_t i = size_t(e >> 32) & mask;
+  // Every record is a header word and one word per child in its mask.
+  void grow(const DagLevel& level) {
+    const size_t size = slots_.size() * 2;
+    slots_ = PodVector<uint64_t>();
+    slots_.assign(size, 0);
+    const size_t mask = size - 1;
+    for (uint32_t id = 0; id < level.size(); ++id) {
+      const uint32_t* rec = level.words.data() + level.first[id];
+      const uint32_t h = hash32(rec, 1 + size_t(std::popcount(rec[0] & 0xFFu)));
+      size_t i = h & mask;
       while (slots_[i]) i = (i + 1) & mask;
-      slots_[i] = e;
+      slots_[i] = uint64_t(h) << 32 | (uint64_t(id) + 1);
     }
   }
 
-  std::vector<uint64_t> slots_;
+  PodVector<uint64_t> slots_;
   size_t count_ = 0;
 };
 

@@ -29,9 +29,10 @@ struct BinEntry {
   }
 };
 
+// A chunk's triangles are tris_[begin, next chunk's begin).
 struct ChunkRange {
   uint64_t code;
-  size_t begin, end;  // into the sorted bins
+  uint64_t begin;
 };
 
 // Runs fn(worker) on `threads` workers (the caller is worker 0); rethrows the first error.
@@ -133,8 +134,8 @@ class Voxelizer {
 
   VoxelizeStats run(const BrickSink& sink) {
     bin();
-    stats_.bin_entries = bins_.size();
-    stats_.chunks = chunks_.size();
+    stats_.bin_entries = tris_.size();
+    stats_.chunks = chunk_count();
     process(sink);
     return stats_;
   }
@@ -192,14 +193,21 @@ class Voxelizer {
       std::vector<BinEntry>().swap(l);
     }
     std::sort(bins_.begin(), bins_.end());
+    // The sorted bins live through the whole voxelization, beside the reducer's graphs
+    // at their largest, so they shrink to a triangle index each (a quarter) and the
+    // chunk codes.
     chunks_.clear();
-    for (size_t i = 0; i < bins_.size();) {
-      size_t j = i;
-      while (j < bins_.size() && bins_[j].chunk == bins_[i].chunk) ++j;
-      chunks_.push_back({bins_[i].chunk, i, j});
-      i = j;
+    tris_.clear();
+    tris_.reserve(bins_.size());
+    for (size_t i = 0; i < bins_.size(); ++i) {
+      if (i == 0 || bins_[i].chunk != bins_[i - 1].chunk) chunks_.push_back({bins_[i].chunk, i});
+      tris_.push_back(bins_[i].tri);
     }
+    chunks_.push_back({~uint64_t{0}, tris_.size()});  // sentinel: the end of the last chunk
+    std::vector<BinEntry>().swap(bins_);
   }
+
+  size_t chunk_count() const { return chunks_.size() - 1; }
 
   // Voxelizes chunk g into `out` (cleared first).
   void do_chunk(size_t g, ChunkWorker& cw, vox::ScanSetup& s, std::vector<Brick>& out) const {
@@ -212,8 +220,8 @@ class Voxelizer {
     uint64_t* words = cw.words.data();
     uint64_t* summary = cw.summary.data();
     const double extent = static_cast<double>(N_);
-    for (size_t i = ch.begin; i < ch.end; ++i) {
-      const GridTriangle g3 = to_grid_space(soup_, bins_[i].tri, grid_);
+    for (size_t i = ch.begin; i < chunks_[g + 1].begin; ++i) {
+      const GridTriangle g3 = to_grid_space(soup_, tris_[i], grid_);
       vox::prepare_scan(vox::make_core(g3), extent, s);
       ChunkSetter set{words, summary, cw.tab[s.u], cw.tab[s.v], cw.tab[s.w], cw.umask[s.u], mask};
       vox::scan_triangle<true>(s, clip, set);
@@ -235,9 +243,9 @@ class Voxelizer {
   void consume(size_t g, const std::vector<Brick>& bricks, const BrickSink& sink) {
     if (progress_) {
       progress_->chunks_done = g + 1;
-      progress_->chunks_total = chunks_.size();
-      progress_->entries_done = chunks_[g].end;
-      progress_->entries_total = bins_.size();
+      progress_->chunks_total = chunk_count();
+      progress_->entries_done = chunks_[g + 1].begin;
+      progress_->entries_total = tris_.size();
     }
     if (bricks.empty()) return;
     stats_.bricks += bricks.size();
@@ -246,7 +254,7 @@ class Voxelizer {
   }
 
   void process(const BrickSink& sink) {
-    const size_t M = chunks_.size();
+    const size_t M = chunk_count();
     if (M == 0) return;
     if (threads_ == 1) {
       ChunkWorker cw(cbits_);
@@ -349,7 +357,8 @@ class Voxelizer {
   uint64_t N_ = 0;
   int cbits_ = 0;
   int64_t C_ = 0, NC_ = 0;
-  std::vector<BinEntry> bins_;
+  std::vector<BinEntry> bins_;  // during binning only
+  std::vector<uint32_t> tris_;
   std::vector<ChunkRange> chunks_;
   VoxelizeStats stats_;
   VoxelizeProgress* progress_ = nullptr;

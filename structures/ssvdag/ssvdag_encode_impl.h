@@ -14,7 +14,7 @@ namespace ssv::detail {
 
 // Order of one level's nodes: most referenced (or most references per level-word) first,
 // ties by id so the result is deterministic.
-inline std::vector<uint32_t> frequency_order(const DagLevel& lv, const std::vector<uint64_t>& size, Ordering o) {
+inline std::vector<uint32_t> frequency_order(const DagLevel& lv, const std::vector<uint32_t>& size, Ordering o) {
   std::vector<uint32_t> order(lv.size());
   std::iota(order.begin(), order.end(), 0u);
   std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
@@ -48,42 +48,42 @@ Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const En
   const int leaf = leaf2 ? L - 1 : L - 2;
   const int n = leaf + 1;
   const uint64_t leaf_halves = leaf2 ? 1 : 4;
-  // offset[l][id]: position of node id in level l, in level-words.
-  std::vector<std::vector<uint64_t>> offset(static_cast<size_t>(n));
-  std::vector<std::vector<uint32_t>> order(static_cast<size_t>(n));
+  // offset[l][id]: position of node id in level l, in level-words. 32-bit, as a level
+  // holds at most 2^30 level-words (checked as each level is laid out, before its offsets are used); the order is
+  // dropped once it has given the offsets. At 256K^3 these arrays sit beside the graph
+  // and the output.
+  std::vector<std::vector<uint32_t>> offset(static_cast<size_t>(n));
   std::vector<uint64_t> level_words(static_cast<size_t>(n), 0);
-  {
-    const DagLevel& lv = dag.level(leaf);
-    std::vector<uint64_t> ones(lv.size(), 1);
-    order[size_t(leaf)] = frequency_order(lv, ones, opt.ordering);
-    offset[size_t(leaf)].resize(lv.size());
+  auto check_level = [&](int l, uint64_t k) {
+    if (k > limits.level_words)
+      throw LimitError(std::string(fname) + ": level " + std::to_string(l) + " has " + std::to_string(k) +
+                       " level-words, over the pointer range (" + std::to_string(limits.level_words) +
+                       " level-words: 2^30 in the layout)");
+  };
+  auto lay_out = [&](int l, const std::vector<uint32_t>& size) {
+    const std::vector<uint32_t> order = frequency_order(dag.level(l), size, opt.ordering);
+    auto& off = offset[size_t(l)];
+    off.resize(order.size());
     uint64_t k = 0;
-    for (uint32_t id : order[size_t(leaf)]) offset[size_t(leaf)][id] = k++;
-    level_words[size_t(leaf)] = k;
-  }
+    for (uint32_t id : order) {
+      off[id] = uint32_t(k);  // exact unless the check below throws
+      k += size[id];
+    }
+    check_level(l, k);
+    level_words[size_t(l)] = k;
+  };
+  lay_out(leaf, std::vector<uint32_t>(dag.level(leaf).size(), 1));
   auto pointer_halves = [&](uint64_t child_offset) -> uint64_t {
     return opt.compact_pointers && child_offset < limits.short_offsets ? 1 : 2;
   };
   for (int l = leaf - 1; l >= 0; --l) {
     const DagLevel& lv = dag.level(l);
     const auto& below = offset[size_t(l + 1)];
-    std::vector<uint64_t> size(lv.size(), 1);
+    std::vector<uint32_t> size(lv.size(), 1);
     for (uint32_t id = 0; id < lv.size(); ++id)
-      for (uint32_t c : lv.children(id)) size[id] += pointer_halves(below[c]);
-    order[size_t(l)] = frequency_order(lv, size, opt.ordering);
-    offset[size_t(l)].resize(lv.size());
-    uint64_t k = 0;
-    for (uint32_t id : order[size_t(l)]) {
-      offset[size_t(l)][id] = k;
-      k += size[id];
-    }
-    level_words[size_t(l)] = k;
+      for (uint32_t c : lv.children(id)) size[id] += uint32_t(pointer_halves(below[c]));
+    lay_out(l, size);
   }
-  for (int l = 0; l < n; ++l)
-    if (level_words[size_t(l)] > limits.level_words)
-      throw LimitError(std::string(fname) + ": level " + std::to_string(l) + " has " +
-                       std::to_string(level_words[size_t(l)]) + " level-words, over the pointer range (" +
-                       std::to_string(limits.level_words) + " level-words: 2^30 in the layout)");
   // Half-word starts of each level; a 4^3 leaf level on an 8-byte boundary.
   std::vector<uint64_t> start(static_cast<size_t>(n));
   uint64_t h = 2 * (2 + uint64_t(n));

@@ -17,8 +17,9 @@ Structure encode_svdag_layout(const DagT& dag, const EncodeInput& in, Format for
   const int leaf_level = leaf2 ? L - 1 : L - 2;
   const unsigned leaf_words = leaf2 ? 1 : 2;
   // Word position of every node: inner levels as 1 + k words, the leaves as 1 (a 2^3
-  // grid) or 2 (a 4^3 brick).
-  std::vector<std::vector<uint64_t>> pos(size_t(leaf_level + 1));
+  // grid) or 2 (a 4^3 brick). 32-bit, as the pointers are: at 256K^3 these arrays sit
+  // beside the graph and the output, so they are the encoder's only other large part.
+  std::vector<std::vector<uint32_t>> pos(size_t(leaf_level + 1));
   uint64_t cur = SVDAG_ROOT_WORD;
   uint64_t nodes = 0;
   for (int l = 0; l <= leaf_level; ++l) {
@@ -26,7 +27,7 @@ Structure encode_svdag_layout(const DagT& dag, const EncodeInput& in, Format for
     auto& p = pos[size_t(l)];
     p.resize(lv.size());
     for (uint32_t id = 0; id < lv.size(); ++id) {
-      p[id] = cur;
+      p[id] = uint32_t(cur);  // checked below: cur < 2^32 throughout, or a LimitError
       cur += l == leaf_level ? leaf_words : 1 + uint64_t(std::popcount(lv.mask(id)));
     }
     nodes += lv.size();
@@ -47,7 +48,7 @@ Structure encode_svdag_layout(const DagT& dag, const EncodeInput& in, Format for
         for (unsigned s = 0; s < 8; ++s)
           if (header >> s & 1u) header |= svdag_pack_tag(s, lv.tag(id, s));
       words[w] = header;
-      for (uint32_t c : lv.children(id)) words[++w] = uint32_t(below[c]);
+      for (uint32_t c : lv.children(id)) words[++w] = below[c];
     }
   }
   for (uint32_t id = 0; id < dag.level(leaf_level).size(); ++id) {
