@@ -74,7 +74,7 @@ add_custom_target(ssvdag_version
 file(GLOB SSVDAG_LAYOUT_FILES RELATIVE ${CMAKE_SOURCE_DIR} CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/structures/*/*_layout.h)
 set(SSVDAG_SHADER_FILES
   structures/common/layout_shim.h ${SSVDAG_LAYOUT_FILES}
-  raytrace/shaders/trace_types.h raytrace/shaders/traverse.h raytrace/shaders/shade.h)
+  raytrace/shaders/trace_types.h raytrace/shaders/traverse.h raytrace/shaders/shade.h raytrace/shaders/beam.h)
 # Each shipped mesh's named views (data, one JSON file per scene) ride along, so
 # `--camera center` works wherever the executable runs.
 file(GLOB SSVDAG_VIEW_FILES RELATIVE ${CMAKE_SOURCE_DIR} CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/raytrace/views/*.json)

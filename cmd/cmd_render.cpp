@@ -33,7 +33,7 @@ Action add_render(CLI::App& app) {
   struct Opts {
     std::string file, backend = "gl", camera = "overview", orbit, out, views;
     int width = 640, height = 360, frames = 1, threads = 0;
-    bool no_shadows = false, json = false;
+    bool no_shadows = false, no_beam = false, json = false;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("file", o->file, "A .ssv structure file (" + traversable_format_names() + ")")->required();
@@ -47,6 +47,7 @@ Action add_render(CLI::App& app) {
   sub->add_option("--frames", o->frames, "Frames to render; timings are their median")->check(CLI::Range(1, 100000));
   sub->add_option("--threads,-j", o->threads, "CPU backend threads (default: all)");
   sub->add_flag("--no-shadows", o->no_shadows, "Primary rays only");
+  sub->add_flag("--no-beam", o->no_beam, "No beam pass: every primary ray walks from the grid entry (same hits, more steps)");
   sub->add_option("--out,-o", o->out, "Output PNG")->required();
   sub->add_flag("--json", o->json, "Print one JSON record of the run");
   return [o]() {
@@ -56,6 +57,7 @@ Action add_render(CLI::App& app) {
     req.height = o->height;
     req.frames = o->frames;
     req.shadows = !o->no_shadows;
+    req.beam = !o->no_beam;
     req.threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
     const std::string views = o->views.empty() ? std::string() : read_file(o->views);
     const std::string scene = view::scene_of(o->file);
@@ -103,6 +105,8 @@ Action add_render(CLI::App& app) {
                         {"lit_fraction", req.shadows ? nlohmann::json(lit_fraction(r)) : nlohmann::json()},
                         {"hit_voxel_hash", hash},
                         {"max_iterations", r.max_iterations},
+                        {"beam", beam_json(r)},
+                        {"beam_setup_seconds", r.beam_setup_seconds},
                         {"image", o->out}};
     if (o->json)
       std::printf("%s\n", j.dump().c_str());

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Interleaved A/B timing of `ssvdag render` (or any commands that print its --json record).
 
-Each arm is `LABEL=BINARY:FILE` (BINARY the ssvdag executable, FILE the .ssv structure);
+Each arm is `LABEL=BINARY:FILE[:FLAGS]` (BINARY the ssvdag executable, FILE the .ssv
+structure, FLAGS comma-separated render options of that arm alone, e.g. `:--no-beam`);
 every round renders each arm once, in alternating order (A B, then B A, so a drift of the
 shared machine's speed within a round cancels), on the same view and rays. The report is,
 per arm against the first, the median of the per-round frame-time ratios with its 95 %
@@ -50,15 +51,15 @@ def main():
     ap.add_argument("--frames", type=int, default=3, help="frames per render (their median is the round's time)")
     ap.add_argument("--ratio", action="append", default=[], metavar="A/B",
                     help="also report arm A against arm B (default: every arm against the first)")
-    ap.add_argument("arms", nargs="+", help="LABEL=BINARY:FILE, then -- and the render options")
+    ap.add_argument("arms", nargs="+", help="LABEL=BINARY:FILE[:FLAGS], then -- and the render options")
     argv = sys.argv[1:]
     cut = argv.index("--") if "--" in argv else len(argv)
     args, extra = ap.parse_args(argv[:cut]), argv[cut + 1:]
     arms = []
     for a in args.arms:
         label, rest = a.split("=", 1)
-        binary, path = rest.split(":", 1)
-        arms.append((label, binary, path))
+        binary, path, *flags = rest.split(":", 2)
+        arms.append((label, binary, path, flags[0].split(",") if flags else []))
     if len(arms) < 2:
         ap.error("need two arms at least")
     times = {a[0]: [] for a in arms}
@@ -68,8 +69,8 @@ def main():
         png = os.path.join(tmp, "ab.png")
         for r in range(args.rounds):
             order = arms if r % 2 == 0 else list(reversed(arms))
-            for label, binary, path in order:
-                t, c, h = run_arm(binary, path, extra, args.frames, png)
+            for label, binary, path, flags in order:
+                t, c, h = run_arm(binary, path, extra + flags, args.frames, png)
                 times[label].append(t)
                 cpu[label].append(c)
                 hashes[label].add(h)
@@ -83,7 +84,7 @@ def main():
             med, lo, hi, _ = paired_ratio(xs[num], xs[den])
             parts.append(f"{what} {med:.3f}" + ("" if lo is None else f" [{lo:.3f}, {hi:.3f}]"))
         print(f"{num}/{den}: " + ", ".join(parts) + f" (median, 95 %), {len(times[den])} pairs, {same}")
-    for label, _, _ in arms:
+    for label, *_ in arms:
         if len(hashes[label]) != 1:
             print(f"{label}: hit hash varied between rounds: {sorted(hashes[label])}")
     return 0

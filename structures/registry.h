@@ -5,6 +5,7 @@
 // line, the sweep configs, the encoder glue, the decoder, verify, both tracers, the GL
 // program assembly, `ssvdag formats` and the typed tests iterate this registry, so
 // adding a structure edits no list anywhere else (docs/adding-a-structure.md).
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -47,8 +48,23 @@ struct FormatOptions {
 using EncodeFn = Structure (*)(const Reducer::Result& graphs, const EncodeInput& in, const EncodeOptions& opt);
 using ValidateFn = void (*)(const Structure& s);
 using CursorFn = std::unique_ptr<BrickCursor> (*)(const Structure& s);
-// Traces rays[i] into out[i] through the generic traversal (raytrace/cpu/traversal.h).
-using TraceFn = void (*)(const Structure& s, std::span<const rt::SsvRay> rays, rt::SsvHit* out);
+// Traces rays[i] into out[i] through the generic traversal (raytrace/cpu/traversal.h),
+// each from time tstart[i] (a beam pass's start: no hit before it) or, when tstart is
+// null, from the grid entry.
+using TraceFn = void (*)(const Structure& s, std::span<const rt::SsvRay> rays, rt::SsvHit* out, const float* tstart);
+// The beam pass's marked coarse cells (raytrace/shaders/beam.h) at depth `depth` (2^depth
+// cells per axis, depth <= levels - 2): the non-empty nodes of that depth, dilated by one
+// cell, in the bitmap layout beam.h reads.
+using OccupancyFn = std::vector<uint32_t> (*)(const Structure& s, int depth);
+// A format's tracer: both compiled from the generic sources for its traits
+// (`trace_with<Traits>`); null for a storage-only structure.
+struct Tracer {
+  TraceFn rays = nullptr;
+  OccupancyFn occupancy = nullptr;
+  constexpr Tracer() = default;
+  constexpr Tracer(std::nullptr_t) {}
+  constexpr Tracer(TraceFn r, OccupancyFn o) : rays(r), occupancy(o) {}
+};
 
 struct FormatEntry {
   Format id{};                   // the structure file's format code: stable, never reused
@@ -73,9 +89,9 @@ struct FormatEntry {
   EncodeFn encode = nullptr;
   ValidateFn validate = nullptr;
   CursorFn open_cursor = nullptr;
-  TraceFn trace = nullptr;  // null: storage only, not traversable
+  Tracer trace;  // null: storage only, not traversable
 
-  bool traversable() const { return trace != nullptr; }
+  bool traversable() const { return trace.rays != nullptr; }
 };
 
 // The graphs of a reduction, for encoders; a UsageError when the reduction did not keep

@@ -143,9 +143,18 @@ AccuracyResult measure_accuracy(const Structure& s, const EmbreeScene& mesh, dou
   r.rays = rays.size();
   std::vector<SsvHit> hits;
   std::vector<float> mesh_t(rays.size());
+  BeamGrid beam;
+  std::vector<SsvRay> tile_rays;
+  if (req.beam) {
+    beam = beam_grid(s);
+    tile_rays = beam_rays(req.view, s.info().grid, req.width, req.height, beam.side);
+  }
   for (int f = 0; f < std::max(1, req.frames); ++f) {
     auto t = Clock::now();
-    hits = trace_rays(s, rays, threads);
+    if (req.beam)
+      hits = trace_rays(s, rays, threads, pixel_starts(beam_starts(beam, tile_rays, threads), req.width, req.height));
+    else
+      hits = trace_rays(s, rays, threads);
     r.voxel_frame_seconds.push_back(seconds_since(t));
     t = Clock::now();
     mesh.intersect(rays, mesh_t, threads, size_t(req.width), req.embree_mode);
@@ -233,7 +242,7 @@ nlohmann::json accuracy_json(const std::string& scene, const AccuracyLevel& leve
           {"voxel_over_mesh_time", r.time_ratio()},
           {"voxel_rays_per_second", r.voxel_rays_per_second()},
           {"mesh_rays_per_second", r.mesh_rays_per_second()},
-          {"voxel_tracer", "C++ reference tracer"},
+          {"voxel_tracer", req.beam ? "C++ reference tracer, beam pass" : "C++ reference tracer"},
           {"mesh_tracer", EmbreeScene::version() + " (" + embree_mode_name(req.embree_mode) + ", robust)"},
           {"max_iterations", r.max_iterations},
           {"bound_reached", r.bound_reached},

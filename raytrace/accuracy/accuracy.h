@@ -73,6 +73,9 @@ struct AccuracyRequest {
   int frames = 5;   // each tracer traces every ray this many times; times are medians
   int threads = 1;
   EmbreeMode embree_mode = EmbreeMode::kSingle;
+  // The voxel tracer's beam pass for these primary rays (raytrace/shaders/beam.h), timed
+  // with it; Embree traces the same rays from their origin.
+  bool beam = true;
   // When set, one CSV row per pixel (voxel and mesh t, mesh normal and hit point) is
   // written there, atomically (raytrace/accuracy/accuracy_hits.py reads it).
   std::string hits_csv;

@@ -5,15 +5,34 @@
 #include <thread>
 
 #include "common/errors.h"
+#include "raytrace/cpu/traversal.h"
 #include "structures/registry.h"
 
 namespace ssv {
 namespace {
 
-void dispatch(const Structure& s, std::span<const SsvRay> rays, SsvHit* out) {
+const FormatEntry& traced(const Structure& s) {
   const FormatEntry& e = format_entry(s.info().format);
   if (!e.traversable()) throw UsageError(std::string("the ") + e.name + " structure is storage-only and cannot be traced");
-  e.trace(s, rays, out);
+  return e;
+}
+
+void dispatch(const Structure& s, std::span<const SsvRay> rays, SsvHit* out, const float* tstart = nullptr) {
+  traced(s).trace.rays(s, rays, out, tstart);
+}
+
+// Runs fn(begin, count) over [0, n) in chunks on `threads` threads.
+template <class Fn>
+void parallel_chunks(size_t n, int threads, Fn&& fn) {
+  const size_t chunk = 1024;
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i; (i = next.fetch_add(chunk)) < n;) fn(i, std::min(chunk, n - i));
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
 }
 
 }  // namespace
@@ -24,19 +43,33 @@ SsvHit trace_ray(const Structure& s, const SsvRay& ray) {
   return h;
 }
 
-std::vector<SsvHit> trace_rays(const Structure& s, std::span<const SsvRay> rays, int threads) {
+std::vector<SsvHit> trace_rays(const Structure& s, std::span<const SsvRay> rays, int threads, std::span<const float> tstart) {
+  if (!tstart.empty() && tstart.size() != rays.size()) throw UsageError("trace_rays: one start time per ray");
   std::vector<SsvHit> out(rays.size());
-  if (!format_is_traversable(s.info().format)) dispatch(s, {}, nullptr);
-  const size_t chunk = 1024;
-  std::atomic<size_t> next{0};
-  auto work = [&] {
-    for (size_t i; (i = next.fetch_add(chunk)) < rays.size();)
-      dispatch(s, rays.subspan(i, std::min(chunk, rays.size() - i)), out.data() + i);
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  traced(s);
+  parallel_chunks(rays.size(), threads, [&](size_t i, size_t k) {
+    dispatch(s, rays.subspan(i, k), out.data() + i, tstart.empty() ? nullptr : tstart.data() + i);
+  });
+  return out;
+}
+
+BeamGrid beam_grid(const Structure& s) {
+  BeamGrid g;
+  const int levels = s.info().levels;
+  g.depth = std::clamp(levels - 2, 0, BeamGrid::kMaxDepth);
+  g.m = 1u << g.depth;
+  g.side = float(uint64_t(1) << (levels - g.depth));
+  g.marked = traced(s).trace.occupancy(s, g.depth);
+  return g;
+}
+
+std::vector<float> beam_starts(const BeamGrid& g, std::span<const SsvRay> tile_rays, int threads) {
+  std::vector<float> out(tile_rays.size());
+  rt::Beam::occ = g.marked.data();
+  const float inv_side = 1.0f / g.side;  // a power of two: exact
+  parallel_chunks(tile_rays.size(), threads, [&](size_t i, size_t k) {
+    for (size_t j = i; j < i + k; ++j) out[j] = rt::Beam::ssv_beam(tile_rays[j], g.m, g.side, inv_side);
+  });
   return out;
 }
 

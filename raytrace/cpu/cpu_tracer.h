@@ -19,8 +19,23 @@ using rt::SsvRay;
 
 SsvHit trace_ray(const Structure& s, const SsvRay& ray);
 
-// Traces many rays on `threads` threads; results in ray order.
-std::vector<SsvHit> trace_rays(const Structure& s, std::span<const SsvRay> rays, int threads);
+// Traces many rays on `threads` threads; results in ray order. With tstart (one per
+// ray), ray i starts at tstart[i], a time before which it is known to hit nothing.
+std::vector<SsvHit> trace_rays(const Structure& s, std::span<const SsvRay> rays, int threads,
+                               std::span<const float> tstart = {});
+
+// The beam pass (raytrace/shaders/beam.h): the structure's coarse cells at depth
+// min(levels - 2, kMaxDepth), dilated, built once per structure; and the start time of
+// each tile from its tile ray (raytrace/render/camera.h, beam_rays).
+struct BeamGrid {
+  static constexpr int kMaxDepth = 7;  // 128^3 cells (272 KB): faster than 64^3 or 256^3 on conference 2K
+  int depth = 0;
+  uint32_t m = 1;      // cells per axis
+  float side = 1;      // voxels per cell side
+  std::vector<uint32_t> marked;
+};
+BeamGrid beam_grid(const Structure& s);
+std::vector<float> beam_starts(const BeamGrid& g, std::span<const SsvRay> tile_rays, int threads);
 
 // A ray from world space into the structure's grid space, with its reciprocal direction.
 SsvRay make_grid_ray(const GridSpec& g, const double origin[3], const double dir[3], double tmax);

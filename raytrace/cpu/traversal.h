@@ -6,9 +6,13 @@
 #include <cmath>
 #include <limits>
 #include <span>
+#include <string>
+#include <vector>
 
+#include "common/errors.h"
 #include "raytrace/cpu/cpu_tracer.h"
 #include "structures/common/layout_shim.h"
+#include "structures/registry.h"
 
 namespace ssv {
 namespace rt {
@@ -61,13 +65,70 @@ struct Traversal {
 #undef FMT_SLOT
 };
 
+// The non-empty nodes at `depth` of the structure, through the same format interface
+// and transforms as the walk, marked with their 26 neighbours in beam.h's bitmap.
+template <class F>
+std::vector<uint32_t> coarse_occupancy(const Structure& s, int depth) {
+  using T = Traversal<F>;
+  const ssv_buf_t b{s.words().data()};
+  const int levels = s.info().levels;
+  if (depth < 0 || depth > levels - 2) throw UsageError("beam grid depth " + std::to_string(depth) + " outside 0.." + std::to_string(levels - 2));
+  const uint32_t m = 1u << depth, e = m + 2;
+  std::vector<uint32_t> bits((size_t(e) * e * e + 31) / 32, 0);
+  auto mark = [&](uint32_t x, uint32_t y, uint32_t z) {
+    for (uint32_t dz = 0; dz < 3; ++dz)
+      for (uint32_t dy = 0; dy < 3; ++dy)
+        for (uint32_t dx = 0; dx < 3; ++dx) {
+          const size_t i = (size_t(z + dz) * e + (y + dy)) * e + (x + dx);
+          bits[i >> 5] |= 1u << (i & 31);
+        }
+  };
+  auto visit = [&](auto&& self, int d, ssv_uint node, ssv_uint state, uint32_t x, uint32_t y, uint32_t z) -> void {
+    if (d == depth) return mark(x, y, z);
+    for (ssv_uint a = 0; a < 8; ++a) {
+      const ssv_uint slot = T::slot_of(state, a);
+      if (!F::has_child(b, ssv_uint(d), node, slot)) continue;
+      ssv_uint tag;
+      const ssv_uint child = F::child(b, ssv_uint(d), node, slot, tag);
+      self(self, d + 1, child, T::compose(state, tag), 2 * x + (a & 1), 2 * y + (a >> 1 & 1), 2 * z + (a >> 2));
+    }
+  };
+  visit(visit, 0, F::root(b), T::compose(0, F::root_tag(b)), 0, 0, 0);
+  return bits;
+}
+
+// beam.h compiled as C++, reading the marked-cell bitmap given in `occ`.
+struct Beam {
+  static inline const uint32_t* occ = nullptr;  // set before a parallel pass, read-only in it
+  static float abs(float x) { return std::fabs(x); }
+  static float min(float a, float b) { return std::min(a, b); }
+  static float max(float a, float b) { return std::max(a, b); }
+  static float clamp(float x, float lo, float hi) { return std::min(hi, std::max(lo, x)); }
+#define SSV_TFUNC static
+#define SSV_PRECISE
+#define SSV_INF std::numeric_limits<float>::infinity()
+#define SSV_BEAM_OCC(i) occ[i]
+#include "raytrace/shaders/beam.h"
+#undef SSV_TFUNC
+#undef SSV_PRECISE
+#undef SSV_INF
+#undef SSV_BEAM_OCC
+};
+
 }  // namespace rt
 
 template <class F>
-void trace_with(const Structure& s, std::span<const SsvRay> rays, SsvHit* out) {
+void trace_rays_with(const Structure& s, std::span<const SsvRay> rays, SsvHit* out, const float* tstart) {
   const ssv_buf_t b{s.words().data()};
   const uint32_t levels = uint32_t(s.info().levels);
-  for (size_t i = 0; i < rays.size(); ++i) out[i] = rt::Traversal<F>::ssv_trace(b, levels, rays[i]);
+  if (tstart)
+    for (size_t i = 0; i < rays.size(); ++i) out[i] = rt::Traversal<F>::ssv_trace_from(b, levels, rays[i], tstart[i]);
+  else
+    for (size_t i = 0; i < rays.size(); ++i) out[i] = rt::Traversal<F>::ssv_trace(b, levels, rays[i]);
 }
+
+// What a traversable structure registers as its tracer: `.trace = trace_with<Traits>`.
+template <class F>
+inline constexpr Tracer trace_with{&trace_rays_with<F>, &rt::coarse_occupancy<F>};
 
 }  // namespace ssv

@@ -158,34 +158,103 @@ std::array<float, 3> view_light_grid(const View& v, const GridSpec& g) {
   return {float(v.light[0] * k), float(v.light[1] * k), float(v.light[2] * k)};
 }
 
-std::vector<SsvRay> primary_rays(const View& v, const GridSpec& g, int width, int height) {
-  if (width <= 0 || height <= 0) throw UsageError("image size must be positive");
-  const auto eye = world(g, v.eye), target = world(g, v.target);
+namespace {
+
+// The camera's frame in world space: forward f, right r, up u (unit), and the half
+// extents of the image plane at distance 1.
+struct CameraBasis {
+  std::array<double, 3> eye{};
   double f[3], r[3], u[3];
-  for (int a = 0; a < 3; ++a) f[a] = target[a] - eye[a];
+  double th = 0, aspect = 1;
+  // Pixel (x, y)'s ray direction is f + sx(x) r + sy(y) u.
+  double sx(double x, int width) const { return (2 * (x + 0.5) / width - 1) * th * aspect; }
+  double sy(double y, int height) const { return (1 - 2 * (y + 0.5) / height) * th; }
+  void dir(double sxv, double syv, double* d) const {
+    for (int a = 0; a < 3; ++a) d[a] = f[a] + sxv * r[a] + syv * u[a];
+  }
+};
+
+CameraBasis camera_basis(const View& v, const GridSpec& g, int width, int height) {
+  if (width <= 0 || height <= 0) throw UsageError("image size must be positive");
+  CameraBasis c;
+  c.eye = world(g, v.eye);
+  const auto target = world(g, v.target);
   auto normalize = [](double* x) {
     const double l = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
     if (!(l > 0)) throw UsageError("degenerate camera (eye equals target, or up parallel to the view)");
     for (int a = 0; a < 3; ++a) x[a] /= l;
   };
-  normalize(f);
-  r[0] = f[1] * v.up[2] - f[2] * v.up[1];
-  r[1] = f[2] * v.up[0] - f[0] * v.up[2];
-  r[2] = f[0] * v.up[1] - f[1] * v.up[0];
-  normalize(r);
-  u[0] = r[1] * f[2] - r[2] * f[1];
-  u[1] = r[2] * f[0] - r[0] * f[2];
-  u[2] = r[0] * f[1] - r[1] * f[0];
-  const double th = std::tan(v.fov_y_deg * M_PI / 360), aspect = double(width) / height;
+  for (int a = 0; a < 3; ++a) c.f[a] = target[a] - c.eye[a];
+  normalize(c.f);
+  c.r[0] = c.f[1] * v.up[2] - c.f[2] * v.up[1];
+  c.r[1] = c.f[2] * v.up[0] - c.f[0] * v.up[2];
+  c.r[2] = c.f[0] * v.up[1] - c.f[1] * v.up[0];
+  normalize(c.r);
+  c.u[0] = c.r[1] * c.f[2] - c.r[2] * c.f[1];
+  c.u[1] = c.r[2] * c.f[0] - c.r[0] * c.f[2];
+  c.u[2] = c.r[0] * c.f[1] - c.r[1] * c.f[0];
+  c.th = std::tan(v.fov_y_deg * M_PI / 360);
+  c.aspect = double(width) / height;
+  return c;
+}
+
+}  // namespace
+
+std::vector<SsvRay> primary_rays(const View& v, const GridSpec& g, int width, int height) {
+  const CameraBasis c = camera_basis(v, g, width, height);
   std::vector<SsvRay> rays(size_t(width) * size_t(height));
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
-      const double sx = (2 * (x + 0.5) / width - 1) * th * aspect, sy = (1 - 2 * (y + 0.5) / height) * th;
       double d[3];
-      for (int a = 0; a < 3; ++a) d[a] = f[a] + sx * r[a] + sy * u[a];
-      rays[size_t(y) * size_t(width) + size_t(x)] = make_grid_ray(g, eye.data(), d, std::numeric_limits<double>::infinity());
+      c.dir(c.sx(x, width), c.sy(y, height), d);
+      rays[size_t(y) * size_t(width) + size_t(x)] = make_grid_ray(g, c.eye.data(), d, std::numeric_limits<double>::infinity());
     }
   return rays;
+}
+
+BeamTiles beam_tiles(int width, int height) {
+  return {(width + kBeamTile - 1) / kBeamTile, (height + kBeamTile - 1) / kBeamTile};
+}
+
+std::vector<SsvRay> beam_rays(const View& v, const GridSpec& g, int width, int height, float side) {
+  const CameraBasis c = camera_basis(v, g, width, height);
+  const BeamTiles tiles = beam_tiles(width, height);
+  const double k = double(g.resolution()) / g.size;
+  std::vector<SsvRay> rays(size_t(tiles.x) * size_t(tiles.y));
+  for (int ty = 0; ty < tiles.y; ++ty)
+    for (int tx = 0; tx < tiles.x; ++tx) {
+      const int x0 = tx * kBeamTile, x1 = std::min(width, x0 + kBeamTile) - 1;
+      const int y0 = ty * kBeamTile, y1 = std::min(height, y0 + kBeamTile) - 1;
+      double dc[3];
+      c.dir(0.5 * (c.sx(x0, width) + c.sx(x1, width)), 0.5 * (c.sy(y0, height) + c.sy(y1, height)), dc);
+      // The tile's rays are in the rectangle of its four corner pixels' rays: the
+      // largest L-inf distance from the centre direction is at one of those corners.
+      double delta = 0, dmax = 0;
+      for (int cx : {x0, x1})
+        for (int cy : {y0, y1}) {
+          double d[3];
+          c.dir(c.sx(cx, width), c.sy(cy, height), d);
+          for (int a = 0; a < 3; ++a) {
+            delta = std::max(delta, std::fabs(d[a] - dc[a]) * k);
+            dmax = std::max(dmax, std::fabs(d[a]) * k);
+          }
+        }
+      // Float rounding of every ray's direction moves it by at most 2^-24 of a component.
+      delta = delta * 1.001 + dmax * 0x1p-20;
+      const double cap = delta > 0 ? 0.5 * double(side) / delta : std::numeric_limits<double>::infinity();
+      rays[size_t(ty) * size_t(tiles.x) + size_t(tx)] = make_grid_ray(g, c.eye.data(), dc, cap);
+    }
+  return rays;
+}
+
+std::vector<float> pixel_starts(std::span<const float> tile_starts, int width, int height) {
+  const BeamTiles tiles = beam_tiles(width, height);
+  if (tile_starts.size() != size_t(tiles.x) * size_t(tiles.y)) throw UsageError("pixel_starts: one start per tile");
+  std::vector<float> out(size_t(width) * size_t(height));
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      out[size_t(y) * size_t(width) + size_t(x)] = tile_starts[size_t(y / kBeamTile) * size_t(tiles.x) + size_t(x / kBeamTile)];
+  return out;
 }
 
 }  // namespace ssv

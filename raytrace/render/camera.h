@@ -3,6 +3,7 @@
 // JSON, in units of the root cube ([0,1]^3, y up), so they fit any resolution; each
 // scene may have its own, with generic ones for the rest.
 #include <array>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,17 @@ View orbit_view(double yaw_deg, double pitch_deg, double distance);
 // One primary ray per pixel (row-major, y down), in grid space, reciprocals computed
 // here once so every backend traces bit-identical rays.
 std::vector<SsvRay> primary_rays(const View& v, const GridSpec& g, int width, int height);
+// The beam pass (raytrace/shaders/beam.h): the image in tiles of kBeamTile^2 pixels,
+// one ray per tile through its centre with its cap (the time past which the tile's rays
+// may be farther than side / 2 voxels from it) in tmax; and the per-pixel start times
+// from the per-tile ones (the CPU tracer's; the GL program reads the tile's directly).
+constexpr int kBeamTile = 8;
+struct BeamTiles {
+  int x = 0, y = 0;
+};
+BeamTiles beam_tiles(int width, int height);
+std::vector<SsvRay> beam_rays(const View& v, const GridSpec& g, int width, int height, float side);
+std::vector<float> pixel_starts(std::span<const float> tile_starts, int width, int height);
 // The camera origin and light position in grid space.
 std::array<float, 3> view_origin_grid(const View& v, const GridSpec& g);
 std::array<float, 3> view_light_grid(const View& v, const GridSpec& g);

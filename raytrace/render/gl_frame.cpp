@@ -1,12 +1,14 @@
 #include "raytrace/render/gl_frame.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 
 #include <cstring>
 #include <string>
 
 #include "common/errors.h"
+#include "raytrace/cpu/cpu_tracer.h"
 #include "structures/common/glsl_source.h"
 #include "structures/registry.h"
 
@@ -41,7 +43,34 @@ std::string words_source(size_t chunks, int chunk_shift) {
   return s;
 }
 
-std::string program_source(Format f, bool shading, size_t chunks, int chunk_shift) {
+// The beam pass (raytrace/shaders/beam.h): one invocation per tile ray, writing the
+// tile's start time. It reads no structure words, only the marked coarse cells.
+std::string beam_source() {
+  std::string s =
+      "#version 450 core\n"
+      "layout(local_size_x = " + std::to_string(kGroup) + ") in;\n"
+      "#define SSV_PRECISE precise\n"
+      "#define SSV_INF uintBitsToFloat(0x7F800000u)\n"
+      "#define SSV_TFUNC\n";
+  s += inline_embedded("raytrace/shaders/trace_types.h");
+  s += "layout(std430, binding = 8) readonly buffer SsvBeamOcc { uint ssv_beam_occ[]; };\n"
+       "layout(std430, binding = 9) readonly buffer SsvTileRays { SsvRay ssv_tile_rays[]; };\n"
+       "layout(std430, binding = 10) buffer SsvTileStart { float ssv_tile_start[]; };\n"
+       "uniform uint u_tiles;\n"
+       "uniform uint u_cells;\n"
+       "uniform float u_side;\n"
+       "uniform float u_inv_side;\n"
+       "#define SSV_BEAM_OCC(i) ssv_beam_occ[i]\n";
+  s += inline_embedded("raytrace/shaders/beam.h");
+  s += "void main() {\n"
+       "  uint i = gl_GlobalInvocationID.x;\n"
+       "  if (i >= u_tiles) return;\n"
+       "  ssv_tile_start[i] = ssv_beam(ssv_tile_rays[i], u_cells, u_side, u_inv_side);\n"
+       "}\n";
+  return s;
+}
+
+std::string program_source(Format f, bool shading, size_t chunks, int chunk_shift, bool beam = false) {
   const FormatEntry& e = traced_entry(f);
   const std::string p = e.layout_prefix;
   std::string s =
@@ -66,6 +95,19 @@ std::string program_source(Format f, bool shading, size_t chunks, int chunk_shif
     s += "#define FMT_COMPOSE(state, tag) " + p + "_compose(state, tag)\n"
          "#define FMT_SLOT(state, a) " + p + "_slot(state, a)\n";
   s += inline_embedded("raytrace/shaders/traverse.h");
+  if (!shading && beam) {
+    s += "layout(std430, binding = 10) readonly buffer SsvTileStart { float ssv_tile_start[]; };\n"
+         "uniform uint u_width;\n"
+         "uniform uint u_tiles_x;\n"
+         "void main() {\n"
+         "  uint i = gl_GlobalInvocationID.x;\n"
+         "  if (i >= u_count) return;\n"
+         "  uint tile = (i / u_width / " + std::to_string(kBeamTile) + "u) * u_tiles_x + (i % u_width) / " +
+         std::to_string(kBeamTile) + "u;\n"
+         "  ssv_hits[i] = ssv_trace_from(0u, u_levels, ssv_rays[i], ssv_tile_start[tile]);\n"
+         "}\n";
+    return s;
+  }
   if (!shading) {
     s += "void main() {\n"
          "  uint i = gl_GlobalInvocationID.x;\n"
@@ -157,14 +199,15 @@ bool same_rays(const View& a, const View& b) {
 
 void check_gl_traceable(Format f) { traced_entry(f); }
 
-GlFrameRenderer::GlFrameRenderer(const Structure& s, int width, int height)
+GlFrameRenderer::GlFrameRenderer(const Structure& s, int width, int height, bool beam)
     : format_(traced_format(s)),
+      beam_on_(beam),
       levels_(s.info().levels),
       grid_(s.info().grid),
       width_(width),
       height_(height),
       chunk_shift_(chunk_shift_for()),
-      trace_(program_source(format_, false, chunk_count(s, chunk_shift_), chunk_shift_),
+      trace_(program_source(format_, false, chunk_count(s, chunk_shift_), chunk_shift_, beam),
              std::string(format_name(format_)) + " primary rays"),
       shade_(program_source(format_, true, chunk_count(s, chunk_shift_), chunk_shift_),
              std::string(format_name(format_)) + " shadows and shading"),
@@ -180,6 +223,31 @@ GlFrameRenderer::GlFrameRenderer(const Structure& s, int width, int height)
   }
   shade_.set("u_width", uint32_t(width_));
   shade_.set("u_height", uint32_t(height_));
+  if (beam_on_) {
+    // Built once per structure, on the CPU through the same format interface, as the
+    // structure's words are uploaded once.
+    const auto t0 = std::chrono::steady_clock::now();
+    const BeamGrid g = beam_grid(s);
+    beam_setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    beam_cells_ = g.m;
+    beam_side_ = g.side;
+    beam_occ_ = gl::StorageBuffer(g.marked);
+    beam_.emplace(beam_source(), std::string(format_name(format_)) + " beam pass");
+    beam_->set("u_cells", g.m);
+    beam_->set("u_side", g.side);
+    beam_->set("u_inv_side", 1.0f / g.side);
+    set_tile_uniforms();
+  }
+}
+
+void GlFrameRenderer::set_tile_uniforms() {
+  const BeamTiles t = beam_tiles(width_, height_);
+  tiles_ = uint32_t(t.x) * uint32_t(t.y);
+  trace_.set("u_width", uint32_t(width_));
+  trace_.set("u_tiles_x", uint32_t(t.x));
+  beam_->set("u_tiles", tiles_);
+  tile_rays_ = gl::StorageBuffer::zeros(size_t(tiles_) * kRayWords);
+  tile_start_ = gl::StorageBuffer::zeros(tiles_);
 }
 
 void GlFrameRenderer::resize(int width, int height) {
@@ -200,12 +268,17 @@ void GlFrameRenderer::resize(int width, int height) {
   for (auto* p : {&trace_, &shade_}) p->set("u_count", n);
   shade_.set("u_width", uint32_t(width_));
   shade_.set("u_height", uint32_t(height_));
+  if (beam_on_) set_tile_uniforms();
 }
 
 bool GlFrameRenderer::upload_rays(const View& v) {
   if (rays_valid_ && same_rays(v, rays_view_)) return false;
   const auto rays = primary_rays(v, grid_, width_, height_);
   rays_.upload({reinterpret_cast<const uint32_t*>(rays.data()), rays.size() * kRayWords});
+  if (beam_on_) {
+    const auto tiles = beam_rays(v, grid_, width_, height_, beam_side_);
+    tile_rays_.upload({reinterpret_cast<const uint32_t*>(tiles.data()), tiles.size() * kRayWords});
+  }
   rays_view_ = v;
   rays_valid_ = true;
   return true;
@@ -223,10 +296,16 @@ void GlFrameRenderer::prepare(const View& v, bool shadows) {
   hits_.bind(2);
   rgba_.bind(3);
   lit_.bind(7);
+  if (beam_on_) {
+    beam_occ_.bind(8);
+    tile_rays_.bind(9);
+    tile_start_.bind(10);
+  }
 }
 
 void GlFrameRenderer::dispatch() const {
   const uint32_t groups = (pixels() + kGroup - 1) / kGroup;
+  if (beam_on_) beam_->dispatch((tiles_ + kGroup - 1) / kGroup);
   trace_.dispatch(groups);
   shade_.dispatch(groups);
 }

@@ -9,6 +9,7 @@
 // made (a headless EGL GlContext, or a window's context); keep that context current while
 // using it and destroy the renderer before the context.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "raytrace/gl/gl_compute.h"
@@ -28,7 +29,9 @@ class GlFrameRenderer {
   // and RGBA buffers of a width x height image. Throws UsageError for a format that is
   // not traced and GpuError for what the GPU cannot do (a structure over the driver's
   // storage block limit, a shader that does not compile).
-  GlFrameRenderer(const Structure& s, int width, int height);
+  // With `beam`, primary rays start where the beam pass (raytrace/shaders/beam.h) says:
+  // the same hits, fewer steps; its coarse grid is built here, once.
+  GlFrameRenderer(const Structure& s, int width, int height, bool beam = true);
   GlFrameRenderer(const GlFrameRenderer&) = delete;
   GlFrameRenderer& operator=(const GlFrameRenderer&) = delete;
 
@@ -62,9 +65,14 @@ class GlFrameRenderer {
   Format format() const { return format_; }
   int levels() const { return levels_; }
   const GridSpec& grid() const { return grid_; }
+  bool beam() const { return beam_on_; }
+  uint32_t beam_cells() const { return beam_cells_; }
+  double beam_setup_seconds() const { return beam_setup_seconds_; }
 
  private:
+  void set_tile_uniforms();
   Format format_;
+  bool beam_on_;
   int levels_;
   GridSpec grid_;
   int width_ = 0, height_ = 0;
@@ -72,6 +80,13 @@ class GlFrameRenderer {
   gl::ComputeProgram trace_, shade_;
   std::vector<gl::StorageBuffer> words_;  // the structure, split when over the driver's limit
   gl::StorageBuffer rays_, hits_, rgba_, lit_;
+  // The beam pass: its program, marked cells (binding 8), tile rays (9), starts (10).
+  std::optional<gl::ComputeProgram> beam_;
+  gl::StorageBuffer beam_occ_ = gl::StorageBuffer::zeros(1), tile_rays_ = gl::StorageBuffer::zeros(1),
+                    tile_start_ = gl::StorageBuffer::zeros(1);
+  uint32_t tiles_ = 0, beam_cells_ = 0;
+  float beam_side_ = 1;
+  double beam_setup_seconds_ = 0;
   bool rays_valid_ = false;
   View rays_view_;  // the camera of the rays on the GPU, when rays_valid_
 };

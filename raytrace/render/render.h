@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "raytrace/render/camera.h"
 #include "structures/structure.h"
 
@@ -17,6 +19,8 @@ struct RenderRequest {
   bool shadows = true;
   View view;
   int threads = 1;  // CPU backend
+  // The beam pass for primary rays (raytrace/shaders/beam.h): the same hits, fewer steps.
+  bool beam = true;
 };
 
 struct RenderOutput {
@@ -33,6 +37,11 @@ struct RenderOutput {
   std::string clock = "steady_clock";
   uint64_t primary_rays = 0, shadow_rays = 0, hit_pixels = 0, lit_pixels = 0;
   uint64_t max_iterations = 0;    // largest loop count of any ray
+  // The beam pass, when on: its coarse grid (cells per axis), and the seconds taken once
+  // per structure to build it (outside the frame times; the pass itself is inside them).
+  bool beam = false;
+  uint32_t beam_cells = 0;
+  double beam_setup_seconds = 0;
   bool bound_reached = false;     // some ray hit the iteration bound (a bug if ever true)
 };
 
@@ -42,6 +51,9 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req);
 // and the share of those hit pixels the light reaches (none without shadow rays). A view
 // that mostly misses, or whose light is walled off, times little traversal work.
 double hit_fraction(const RenderOutput& o);
+// The beam pass of a run, for records: null when off, else its tile side in pixels and
+// its coarse cells per axis (records give beam_setup_seconds beside it, as a timing).
+nlohmann::json beam_json(const RenderOutput& o);
 double lit_fraction(const RenderOutput& o);
 
 // FNV-1a 64 of the per-pixel hit voxel buffer ((x, y, z) or a miss marker): equal hashes

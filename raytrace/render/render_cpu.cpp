@@ -71,6 +71,11 @@ double process_cpu_seconds() {
 }
 }  // namespace
 
+nlohmann::json beam_json(const RenderOutput& o) {
+  if (!o.beam) return nullptr;
+  return {{"tile", kBeamTile}, {"cells", o.beam_cells}};
+}
+
 double hit_fraction(const RenderOutput& o) { return o.primary_rays ? double(o.hit_pixels) / double(o.primary_rays) : 0.0; }
 double lit_fraction(const RenderOutput& o) { return o.hit_pixels ? double(o.lit_pixels) / double(o.hit_pixels) : 0.0; }
 
@@ -92,10 +97,25 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   std::vector<SsvRay> shadow;
   std::vector<uint32_t> shadow_pixel;
   out.rgba.assign(n, 0);
+  BeamGrid beam;
+  std::vector<SsvRay> tile_rays;
+  if (req.beam) {
+    const auto t0 = std::chrono::steady_clock::now();
+    beam = beam_grid(s);
+    out.beam_setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    tile_rays = beam_rays(req.view, g, req.width, req.height, beam.side);
+    out.beam = true;
+    out.beam_cells = beam.m;
+  }
   for (int f = 0; f < std::max(1, req.frames); ++f) {
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = process_cpu_seconds();
-    out.hits = trace_rays(s, rays, req.threads);
+    if (req.beam) {
+      const auto starts = pixel_starts(beam_starts(beam, tile_rays, req.threads), req.width, req.height);
+      out.hits = trace_rays(s, rays, req.threads, starts);
+    } else {
+      out.hits = trace_rays(s, rays, req.threads);
+    }
     shadow.clear();
     shadow_pixel.clear();
     for (size_t i = 0; i < n; ++i) {

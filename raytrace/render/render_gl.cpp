@@ -18,7 +18,10 @@ RenderOutput render_gl(const Structure& s, const RenderRequest& req) {
   out.device = ctx.renderer();
   out.driver = ctx.version() + " (" + ctx.platform() + ")";
   // Compiled and uploaded once: the structure and the rays stay on the GPU for every frame.
-  GlFrameRenderer frame(s, req.width, req.height);
+  GlFrameRenderer frame(s, req.width, req.height, req.beam);
+  out.beam = frame.beam();
+  out.beam_cells = frame.beam_cells();
+  out.beam_setup_seconds = frame.beam_setup_seconds();
   frame.upload_rays(req.view);
   frame.prepare(req.view, req.shadows);
   const uint32_t n = frame.pixels();

@@ -50,8 +50,16 @@ SSV_TFUNC int ssv_cell_at(float o, float d, float inv, float t, int lo, int hi) 
 }
 
 /* The walk in the mirrored frame: all directions >= 0, inv finite or +inf. Returns the
-   voxel in mirrored coordinates; the caller maps it back. */
-SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
+   voxel in mirrored coordinates; the caller maps it back.
+
+   tstart: a time (ray parameter) before which the ray is known to hit nothing, from the
+   beam pass (beam.h), or 0. The walk then starts at the cells the ray is in at that
+   time, found by the same plane-time predicate the walk keeps at every step (cell c on
+   an axis is the largest with tplane(c) <= t), so from its first exit on it takes the
+   same steps, with the same times, as the walk from the grid entry: the hit, its time
+   and its axis are the same, bit for bit; only the iterations are fewer. tstart must be
+   below the entry time of the voxel hit (the beam pass keeps a margin of two voxels). */
+SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tstart) {
   SsvHit h;
   h.hit = 0u;
   h.x = 0u;
@@ -111,13 +119,23 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
     }
   }
   float tlimit = ray.tmax - tin;
+  float t = 0.0;
+  if (tstart > tin) {
+    SSV_PRECISE float t0 = tstart - tin;
+    if (!(t0 <= tlimit)) return h;
+    for (int a = 0; a < 3; ++a) {
+      /* The ray left the grid before t0, so it hits nothing. */
+      if (ssv_tplane(fn, o[a], inv[a]) <= t0) return h;
+      cell[a] = ssv_cell_at(o[a], d[a], inv[a], t0, 0, n - 1);
+    }
+    t = t0;
+  }
   uint node[SSV_TRACE_MAX_LEVELS];
   uint state[SSV_TRACE_MAX_LEVELS];
   int leaf = int(levels) - 2;
   node[0] = FMT_ROOT(buf);
   state[0] = FMT_COMPOSE(mirror, FMT_ROOT_TAG(buf));
   int depth = 0;
-  float t = 0.0;
   int axis = entry;
   uint bound = 64u + 4u * (levels + 1u) * 3u * uint(n);
   /* The last brick read: a ray takes several steps inside one brick, and a format may
@@ -215,3 +233,5 @@ SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) {
   }
   return h;
 }
+
+SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) { return ssv_trace_from(buf, levels, ray, 0.0); }
