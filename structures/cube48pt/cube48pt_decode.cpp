@@ -1,0 +1,168 @@
+// Validation and the brick cursor of cube48pt (cube48pt_layout.h).
+#include <bit>
+#include <string>
+#include <vector>
+
+#include "common/errors.h"
+#include "structures/cube48/cube48_encode.h"
+#include "structures/cube48/cube48_group.h"
+#include "structures/cube48pt/cube48pt_encode.h"
+#include "structures/cube48pt/cube48pt_layout.h"
+
+namespace ssv::cube48pt {
+namespace {
+
+[[noreturn]] void bad(const std::string& what) { throw FormatError("cube48pt structure: " + what); }
+
+}  // namespace
+
+void validate(const Structure& s) {
+  const auto w = s.words();
+  const StructureInfo& info = s.info();
+  const int n = info.levels - 1, leaf = n - 1;
+  const ssv_buf_t b{w.data()};
+  if (n < 1 || w.size() < 3 + 4 * uint64_t(n) || w[0] != uint32_t(n)) bad("level index does not match the header");
+  if (w[1] >= cube48::kCount) bad("bad root transform");
+  // The last word is the zero word that two-word reads may touch.
+  const uint64_t end = 32 * (uint64_t(w.size()) - 1);
+  std::vector<uint64_t> d0(static_cast<size_t>(n)), d1(static_cast<size_t>(n)), entry(static_cast<size_t>(n), 0);
+  uint64_t expect = 32 * (2 + 4 * uint64_t(n));
+  for (int l = 0; l < n; ++l) {
+    const ssv_uint lv = ssv_uint(l);
+    d0[size_t(l)] = cube48pt_level_start(b, lv);
+    d1[size_t(l)] = cube48pt_table_start(b, lv);
+    const ssv_uint widths = cube48pt_widths(b, lv), entries = cube48pt_table_size(b, lv);
+    if (l == leaf) expect = (expect + 63) & ~uint64_t(63);
+    if (d0[size_t(l)] != expect || d1[size_t(l)] < d0[size_t(l)])
+      bad("level " + std::to_string(l) + " does not follow the one before");
+    if (l == leaf) {
+      if (widths != 0 || entries != 0) bad("brick level with a pointer code");
+      if ((d1[size_t(l)] - d0[size_t(l)]) % 64 || d1[size_t(l)] != end) bad("brick level does not end the buffer");
+      break;
+    }
+    const uint64_t w0 = widths & 31u, w1 = widths >> 5 & 31u, w2 = widths >> 10 & 31u, o = widths >> 15 & 63u;
+    if (widths >> 21 || o < 1 || o > 32 || w0 > w1 || w1 > w2 || w2 >= 6 + o) bad("bad pointer widths at level " + std::to_string(l));
+    if (entries > (uint64_t(1) << w0) + (uint64_t(1) << w1) + (uint64_t(1) << w2)) bad("table of level " + std::to_string(l) + " overflows its classes");
+    entry[size_t(l)] = 6 + o;
+    expect = d1[size_t(l)] + entries * entry[size_t(l)];
+    if (expect > end) bad("table of level " + std::to_string(l) + " runs past the buffer");
+  }
+  if (w.back() != 0) bad("missing end word");
+  const uint64_t bricks = (d1[size_t(leaf)] - d0[size_t(leaf)]) / 64;
+  std::vector<bool> seen(size_t(end), false);
+  std::vector<uint64_t> count(static_cast<size_t>(n), 0);
+  std::vector<std::pair<uint64_t, int>> todo{{d0[0], 0}};
+  while (!todo.empty()) {
+    auto [node, l] = todo.back();
+    todo.pop_back();
+    if (seen[size_t(node)]) continue;
+    seen[size_t(node)] = true;
+    ++count[size_t(l)];
+    const std::string at = " at bit " + std::to_string(node);
+    if (l == leaf) {
+      if (w[size_t(node / 32)] == 0 && w[size_t(node / 32) + 1] == 0) bad("empty brick" + at);
+      continue;
+    }
+    const uint64_t hi = d1[size_t(l)];
+    if (node < d0[size_t(l)] || node + 8 > hi) bad("node outside level " + std::to_string(l) + at);
+    const ssv_uint mask = cube48pt_child_mask(b, ssv_uint(l), ssv_uint(node));
+    if (!mask) bad("empty node" + at);
+    if (node + 8 + 2 * uint64_t(std::popcount(mask)) > hi || node + cube48pt_node_bits(b, ssv_uint(l), ssv_uint(node)) > hi)
+      bad("node runs past its level" + at);
+    const ssv_uint entries = cube48pt_table_size(b, ssv_uint(l));
+    const ssv_uint codes = cube48pt_bits(b, ssv_uint(node) + 8u, 2u * ssv_uint(std::popcount(mask)));
+    unsigned j = 0;
+    for (ssv_uint slot = 0; slot < 8; ++slot) {
+      if (!(mask >> slot & 1u)) continue;
+      const ssv_uint c = codes >> (2 * j++) & 3u;
+      // Where the pointer lies (in the node or its table entry), checked before the read.
+      const ssv_uint widths = cube48pt_widths(b, ssv_uint(l));
+      uint64_t p = node + 8 + 2 * uint64_t(std::popcount(mask)) + cube48pt_fields_bits(widths, codes, j - 1);
+      if (c != CUBE48PT_DIRECT) {
+        uint64_t i = cube48pt_bits(b, ssv_uint(p), cube48pt_field_bits(widths, c));
+        if (c > 0) i += uint64_t(1) << (widths & 31u);
+        if (c > 1) i += uint64_t(1) << (widths >> 5 & 31u);
+        if (i >= entries) bad("table index " + std::to_string(i) + " past the table" + at);
+        p = d1[size_t(l)] + i * entry[size_t(l)];
+      }
+      const uint64_t offset = cube48pt_bits(b, ssv_uint(p) + 6u, ssv_uint(entry[size_t(l)] - 6));
+      const uint64_t units = l + 1 == leaf ? bricks : d1[size_t(l) + 1] - d0[size_t(l) + 1];
+      if (cube48pt_bits(b, ssv_uint(p), 6u) >= cube48::kCount) bad("bad transform" + at);
+      if (offset >= units) bad("pointer past level " + std::to_string(l + 1) + at);
+      ssv_uint tag = 0;
+      const uint64_t child = cube48pt_child(b, ssv_uint(l), ssv_uint(node), slot, tag);
+      todo.push_back({child, l + 1});
+    }
+  }
+  for (int l = 0; l < n; ++l)
+    if (count[size_t(l)] != info.nodes_per_level[size_t(l)])
+      bad("level " + std::to_string(l) + " holds " + std::to_string(count[size_t(l)]) + " nodes, header says " +
+          std::to_string(info.nodes_per_level[size_t(l)]));
+}
+
+namespace {
+
+// Depth-first in Morton order; the state is the composed transform of the path, as in
+// cube48's cursor: actual slot a is stored slot state^-1(a).
+class Cursor final : public BrickCursor {
+ public:
+  explicit Cursor(const Structure& s) : b_{s.words().data()}, leaf_(s.info().levels - 2) {
+    const ssv_uint root = cube48pt_root(b_), t = cube48pt_root_tag(b_);
+    if (leaf_ == 0) {
+      root_brick_ = brick(root, t);
+      return;
+    }
+    stack_.reserve(size_t(leaf_));
+    stack_.push_back({root, cube48pt_child_mask(b_, 0, root), t, 0, 0});
+  }
+
+  size_t next(std::span<Brick> out) override {
+    size_t n = 0;
+    if (root_brick_ && !out.empty()) {
+      out[n++] = {0, root_brick_};
+      root_brick_ = 0;
+    }
+    while (n < out.size() && !stack_.empty()) {
+      Frame& f = stack_.back();
+      const ssv_uint level = ssv_uint(stack_.size() - 1);
+      if (f.next == 8) {
+        stack_.pop_back();
+        continue;
+      }
+      const unsigned a = f.next++;
+      const unsigned slot = cube48::apply_slot(cube48::inverse(f.state), a);
+      if (!(f.mask >> slot & 1u)) continue;
+      ssv_uint tag = 0;
+      const ssv_uint child = cube48pt_child(b_, level, f.node, slot, tag);
+      const unsigned state = cube48::compose(f.state, tag);
+      const uint64_t prefix = f.prefix << 3 | a;
+      if (int(level) + 1 == leaf_)
+        out[n++] = {prefix, brick(child, state)};
+      else
+        stack_.push_back({child, cube48pt_child_mask(b_, level + 1, child), state, 0, prefix});
+    }
+    return n;
+  }
+
+ private:
+  uint64_t brick(ssv_uint node, unsigned state) const {
+    ssv_uint lo = 0, hi = 0;
+    cube48pt_leaf(b_, node, lo, hi);
+    return cube48::transform_brick(state, uint64_t(lo) | uint64_t(hi) << 32);
+  }
+  struct Frame {
+    ssv_uint node, mask;
+    unsigned state, next;
+    uint64_t prefix;
+  };
+  ssv_buf_t b_;
+  int leaf_;
+  uint64_t root_brick_ = 0;
+  std::vector<Frame> stack_;
+};
+
+}  // namespace
+
+std::unique_ptr<BrickCursor> open_cursor(const Structure& s) { return std::make_unique<Cursor>(s); }
+
+}  // namespace ssv::cube48pt

@@ -1,0 +1,242 @@
+#include "structures/cube48pt/cube48pt_encode.h"
+
+#include <algorithm>
+#include <bit>
+#include <string>
+#include <vector>
+
+#include "common/errors.h"
+#include "structures/cube48/cube48_encode.h"
+#include "structures/cube48/cube48_group.h"
+#include "structures/cube48pt/cube48pt_layout.h"
+
+namespace ssv::cube48pt {
+namespace {
+
+using cube48::Dag;
+using cube48::Level;
+
+// The 4^3 brick of node `id` of level L-2: byte s is its child at slot s, that 2^3 grid
+// seen through the pointer's transform.
+uint64_t brick_of(const Dag& dag, uint32_t id) {
+  const size_t L = dag.levels.size();
+  const Level& lv = dag.levels[L - 2];
+  const Level& grids = dag.levels[L - 1];
+  uint64_t bits = 0;
+  uint32_t k = lv.first[id];
+  for (unsigned s = 0; s < 8; ++s) {
+    if (!(lv.mask[id] >> s & 1u)) continue;
+    bits |= uint64_t(cube48::apply8(lv.tag[k], grids.mask[lv.child[k]])) << (8 * s);
+    ++k;
+  }
+  return bits;
+}
+
+// A level's distinct (child, transform) pairs: keys sorted (child << 6 | transform), and
+// each one's table position when they are ranked most referenced first, ties by key.
+struct Pairs {
+  std::vector<uint64_t> key, count;  // by key
+  std::vector<uint64_t> rank;        // by key: position in the ranking
+  std::vector<uint64_t> ranked;      // counts in ranking order
+  uint64_t rank_of(uint64_t k) const {
+    return rank[size_t(std::lower_bound(key.begin(), key.end(), k) - key.begin())];
+  }
+};
+
+Pairs pairs_of(const Level& lv) {
+  std::vector<uint64_t> keys(lv.child.size());
+  for (size_t i = 0; i < keys.size(); ++i) keys[i] = uint64_t(lv.child[i]) << 6 | lv.tag[i];
+  std::sort(keys.begin(), keys.end());
+  Pairs p;
+  for (size_t i = 0; i < keys.size();) {
+    size_t j = i;
+    while (j < keys.size() && keys[j] == keys[i]) ++j;
+    p.key.push_back(keys[i]);
+    p.count.push_back(j - i);
+    i = j;
+  }
+  std::vector<uint64_t> order(p.key.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](uint64_t a, uint64_t b) { return p.count[a] != p.count[b] ? p.count[a] > p.count[b] : a < b; });
+  p.rank.resize(order.size());
+  for (size_t r = 0; r < order.size(); ++r) {
+    p.rank[order[r]] = r;
+    p.ranked.push_back(p.count[order[r]]);
+  }
+  return p;
+}
+
+// The class of table position r under `code` (3: direct).
+unsigned class_of(const LevelCode& code, uint64_t r) {
+  if (r >= code.entries) return CUBE48PT_DIRECT;
+  for (unsigned c = 0; c < 3; ++c) {
+    if (r < uint64_t(1) << code.w[c]) return c;
+    r -= uint64_t(1) << code.w[c];
+  }
+  return CUBE48PT_DIRECT;
+}
+uint64_t class_base(const LevelCode& code, unsigned c) {
+  uint64_t b = 0;
+  for (unsigned i = 0; i < c; ++i) b += uint64_t(1) << code.w[i];
+  return b;
+}
+unsigned field_bits(const LevelCode& code, unsigned c) { return c == CUBE48PT_DIRECT ? 6 + code.offset_bits : code.w[c]; }
+
+// LSB-first bit writer into zeroed words.
+void put_bits(std::vector<uint32_t>& words, uint64_t pos, unsigned w, uint64_t v) {
+  for (unsigned i = 0; i < w;) {
+    const unsigned sh = unsigned(pos & 31), take = std::min(w - i, 32 - sh);
+    const uint64_t part = (v >> i) & ((uint64_t(1) << take) - 1);
+    words[size_t(pos >> 5)] |= uint32_t(part << sh);
+    pos += take;
+    i += take;
+  }
+}
+
+}  // namespace
+
+LevelCode choose_code(const std::vector<uint64_t>& f, uint64_t nodes, unsigned offset_bits, bool tables) {
+  const uint64_t D = 6 + offset_bits;
+  std::vector<uint64_t> F(f.size() + 1, 0);
+  for (size_t i = 0; i < f.size(); ++i) F[i + 1] = F[i] + f[i];
+  const uint64_t K = F.back(), N = f.size();
+  LevelCode best;
+  best.offset_bits = offset_bits;
+  best.bits = 8 * nodes + 2 * K + K * D;
+  if (!tables || N == 0) return best;
+  // An entry costs D bits once and saves D - w bits per reference, so the classes take
+  // pairs, most referenced first, while that pays; a class not filled ends the table.
+  const unsigned maxw = unsigned(std::min<uint64_t>(D - 1, std::bit_width(N)));
+  for (unsigned w0 = 0; w0 <= maxw; ++w0)
+    for (unsigned w1 = w0; w1 <= maxw; ++w1)
+      for (unsigned w2 = w1; w2 <= maxw; ++w2) {
+        const unsigned w[3] = {w0, w1, w2};
+        uint64_t i = 0, cost = 0;
+        for (unsigned c = 0; c < 3; ++c) {
+          const uint64_t cap = uint64_t(1) << w[c], gain = D - w[c], end = std::min(N, i + cap);
+          const auto it = std::partition_point(f.begin() + ptrdiff_t(i), f.begin() + ptrdiff_t(end), [&](uint64_t x) { return x * gain > D; });
+          const uint64_t m = uint64_t(it - f.begin()) - i;
+          cost += (F[i + m] - F[i]) * w[c] + m * D;
+          i += m;
+          if (m < cap) break;
+        }
+        cost += (K - F[i]) * D + 8 * nodes + 2 * K;
+        if (cost < best.bits) best = {{w0, w1, w2}, offset_bits, i, cost};
+      }
+  return best;
+}
+
+Structure encode(const Dag& dag, const EncodeInput& in, bool tables) {
+  const int L = int(dag.levels.size());
+  if (L < 2) throw UsageError("cube48pt: at least 2 levels");
+  const int leaf = L - 2, n = L - 1;
+  const uint64_t bricks = dag.levels[size_t(leaf)].size();
+  std::vector<Pairs> pairs(size_t(std::max(leaf, 0)));
+  std::vector<LevelCode> code(static_cast<size_t>(n));
+  std::vector<uint64_t> units(static_cast<size_t>(n)), node_bits(static_cast<size_t>(n));
+  std::vector<std::vector<uint64_t>> pos(static_cast<size_t>(n));  // node id -> bit offset in its level
+  units[size_t(leaf)] = bricks;
+  // Bottom up: a level's direct pointers are as wide as the level below is long.
+  for (int l = leaf - 1; l >= 0; --l) {
+    const Level& lv = dag.levels[size_t(l)];
+    pairs[size_t(l)] = pairs_of(lv);
+    const uint64_t u = units[size_t(l) + 1];
+    const unsigned o = u > 1 ? unsigned(std::bit_width(u - 1)) : 1u;
+    if (o > 32) throw LimitError("cube48pt: level " + std::to_string(l + 1) + " is over 2^32 bits");
+    LevelCode& c = code[size_t(l)];
+    c = choose_code(pairs[size_t(l)].ranked, lv.size(), o, tables);
+    pos[size_t(l)].resize(lv.size());
+    uint64_t at = 0;
+    for (uint32_t id = 0; id < lv.size(); ++id) {
+      pos[size_t(l)][id] = at;
+      const unsigned k = unsigned(std::popcount(unsigned(lv.mask[id])));
+      at += 8 + 2 * k;
+      for (unsigned i = 0; i < k; ++i) {
+        const uint32_t e = lv.first[id] + i;
+        at += field_bits(c, class_of(c, pairs[size_t(l)].rank_of(uint64_t(lv.child[e]) << 6 | lv.tag[e])));
+      }
+    }
+    node_bits[size_t(l)] = at;
+    units[size_t(l)] = at;
+  }
+  std::vector<uint64_t> d0(static_cast<size_t>(n)), d1(static_cast<size_t>(n));
+  uint64_t at = 32 * (2 + 4 * uint64_t(n)), data_bits = 0;
+  for (int l = 0; l < leaf; ++l) {
+    d0[size_t(l)] = at;
+    d1[size_t(l)] = at + node_bits[size_t(l)];
+    const uint64_t table = code[size_t(l)].entries * (6 + code[size_t(l)].offset_bits);
+    at = d1[size_t(l)] + table;
+    data_bits += node_bits[size_t(l)] + table;
+  }
+  at = (at + 63) & ~uint64_t(63);
+  d0[size_t(leaf)] = at;
+  at += 64 * bricks;
+  d1[size_t(leaf)] = at;
+  if (at + 32 > 0xFFFFFFFFull) throw LimitError("cube48pt: " + std::to_string(at) + " bits exceed the 32-bit bit index range");
+  std::vector<uint32_t> words(size_t((at + 31) / 32 + 1), 0);
+  words[0] = uint32_t(n);
+  words[1] = dag.root_tag;
+  for (int l = 0; l < n; ++l) {
+    const LevelCode& c = code[size_t(l)];
+    words[2 + 4 * size_t(l)] = uint32_t(d0[size_t(l)]);
+    words[3 + 4 * size_t(l)] = uint32_t(d1[size_t(l)]);
+    if (l < leaf) {
+      words[4 + 4 * size_t(l)] = cube48pt_pack_widths(c.w[0], c.w[1], c.w[2], c.offset_bits);
+      words[5 + 4 * size_t(l)] = uint32_t(c.entries);
+    }
+  }
+  // The offset of a pointer to child id of level l + 1.
+  auto offset_of = [&](int l, uint32_t child) { return l + 1 == leaf ? uint64_t(child) : pos[size_t(l) + 1][child]; };
+  for (int l = 0; l < leaf; ++l) {
+    const Level& lv = dag.levels[size_t(l)];
+    const LevelCode& c = code[size_t(l)];
+    const Pairs& pr = pairs[size_t(l)];
+    const unsigned D = 6 + c.offset_bits;
+    for (uint32_t id = 0; id < lv.size(); ++id) {
+      uint64_t p = d0[size_t(l)] + pos[size_t(l)][id];
+      const unsigned k = unsigned(std::popcount(unsigned(lv.mask[id])));
+      put_bits(words, p, 8, lv.mask[id]);
+      uint64_t field = p + 8 + 2 * k;
+      for (unsigned i = 0; i < k; ++i) {
+        const uint32_t e = lv.first[id] + i;
+        const uint64_t r = pr.rank_of(uint64_t(lv.child[e]) << 6 | lv.tag[e]);
+        const unsigned cl = class_of(c, r);
+        put_bits(words, p + 8 + 2 * i, 2, cl);
+        if (cl == CUBE48PT_DIRECT) {
+          put_bits(words, field, 6, lv.tag[e]);
+          put_bits(words, field + 6, c.offset_bits, offset_of(l, lv.child[e]));
+        } else {
+          put_bits(words, field, c.w[cl], r - class_base(c, cl));
+        }
+        field += field_bits(c, cl);
+      }
+    }
+    for (size_t i = 0; i < pr.key.size(); ++i) {
+      if (pr.rank[i] >= c.entries) continue;
+      const uint64_t q = d1[size_t(l)] + pr.rank[i] * D;
+      put_bits(words, q, 6, pr.key[i] & 63);
+      put_bits(words, q + 6, c.offset_bits, offset_of(l, uint32_t(pr.key[i] >> 6)));
+    }
+  }
+  for (uint32_t id = 0; id < bricks; ++id) {
+    const uint64_t b = brick_of(dag, id);
+    const size_t w = size_t((d0[size_t(leaf)] + 64 * uint64_t(id)) / 32);
+    words[w] = uint32_t(b);
+    words[w + 1] = uint32_t(b >> 32);
+  }
+  StructureInfo info;
+  info.format = kFormat;
+  info.levels = L;
+  info.grid = in.grid;
+  info.voxels = in.voxels;
+  info.matching = Matching::kIdentity;
+  // It reads no leaf-size option (always 4^3 bricks), as cube48.
+  info.leaf = LeafSize::k4;
+  info.nodes_per_level = dag.nodes_per_level();
+  info.data_bytes = (data_bits + 7) / 8 + 8 * bricks;
+  Structure s = StructureFactory::make(std::move(info), std::move(words));
+  validate(s);
+  return s;
+}
+
+}  // namespace ssv::cube48pt

@@ -1,0 +1,135 @@
+/* CUBE48PT layout: the 48-symmetry DAG of cube48 (cube48_reduce.h) with its pointers coded
+   by frequency: bit-packed nodes, per-level pointer tables of the most referenced
+   (child, transform) pairs addressed by 3 classes of short indices, and direct pointers
+   exactly as wide as their level needs. No decompression: the traversal reads it as is.
+
+   Why (crytek-sponza, cube48 at 2K^3, 1,682,576 bytes): headers 10%, pointers 74% (short
+   16-bit 31%, long 32-bit 42%), 64-bit bricks 16%. Pointers into the bricks: 298,749 over
+   71,939 (child, transform) pairs; the top 255 pairs take 37% of them, the top 4,095 65%.
+   Higher up pairs are mostly referenced once (L7: 91% of 67,679 pairs), so there a direct
+   pointer of 6 + log2(level size) bits is what pays. Bricks have 6.2 of 8 children
+   non-empty, so masked bricks would save less than their byte-granular pointers cost:
+   bricks stay 64-bit and are addressed by index.
+
+   Buffer of 32-bit words; positions are bit indices from the buffer start (bit b is bit
+   b % 32 of word b / 32), so a buffer holds at most 2^32 bits:
+     word 0          n = L - 1 stored levels (0 .. L-2; level L-2 holds the 4^3 bricks)
+     word 1          bits 0-5: transform of the root pointer; bits 6-31: 0
+     words 2 + 4l .. 5 + 4l, the descriptor of level l:
+       d0            bit position of the level's first node
+       d1            bit position of the level's pointer table (its end of nodes)
+       d2            bits 0-4 w0, 5-9 w1, 10-14 w2: index widths of classes 0-2 of the
+                     level's pointers; bits 15-20 o: offset width of a direct pointer
+       d3            number of table entries
+     (the brick level: d0 on a 64-bit boundary, d1 its end, d2 = d3 = 0)
+     then per inner level its nodes, then its table; then the bricks; one zero word.
+
+   Inner node at bit p, k = popcount(mask) present children:
+     [p, p+8)          mask, bit s: child slot s present
+     [p+8, p+8+2k)     2-bit class c_j of the j-th present child (slot order)
+     then one field per present child, slot order:
+       class 0, 1, 2   a w_c-bit index i; the pointer is table entry
+                       i + (c > 0 ? 2^w0 : 0) + (c > 1 ? 2^w1 : 0)
+       class 3         a direct pointer: 6-bit transform, then o-bit offset
+   Table entry j at d1 + j (6 + o): a direct pointer, the same 6 + o bits.
+   An offset counts bits of the child level from its d0, or bricks (64 bits) for the brick
+   level. A child's geometry is its pointer's transform (cube48_group.h) applied to the
+   stored node; along a path the transforms compose (the path's after the pointer's).
+   4^3 brick: 64 bits; voxel x | y << 1 | z << 2 of child slot s is bit 8 s + that index. */
+#ifndef SSV_CUBE48PT_LAYOUT_H
+#define SSV_CUBE48PT_LAYOUT_H
+#include "structures/common/layout_shim.h"
+#include "structures/cube48/cube48_layout.h"
+
+#define CUBE48PT_DIRECT 3u
+
+/* Field packers, used by the encoder so the bits are written where this header reads them. */
+SSV_FUNC ssv_uint cube48pt_pack_widths(ssv_uint w0, ssv_uint w1, ssv_uint w2, ssv_uint o) {
+  return w0 | (w1 << 5u) | (w2 << 10u) | (o << 15u);
+}
+
+/* w bits (0..32) at bit position pos; the buffer ends with a zero word so pos + w may
+   reach its last bit. */
+SSV_FUNC ssv_uint cube48pt_bits(SSV_BUF buf, ssv_uint pos, ssv_uint w) {
+  ssv_uint i = pos >> 5u;
+  ssv_uint sh = pos & 31u;
+  ssv_uint v = ssv_read32(buf, i) >> sh;
+  if (sh != 0u && sh + w > 32u) v |= ssv_read32(buf, i + 1u) << (32u - sh);
+  return w >= 32u ? v : v & ((1u << w) - 1u);
+}
+
+SSV_FUNC ssv_uint cube48pt_level_count(SSV_BUF buf) { return ssv_read32(buf, 0u); }
+SSV_FUNC ssv_uint cube48pt_level_start(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 2u + 4u * level); }
+SSV_FUNC ssv_uint cube48pt_table_start(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 3u + 4u * level); }
+SSV_FUNC ssv_uint cube48pt_widths(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 4u + 4u * level); }
+SSV_FUNC ssv_uint cube48pt_table_size(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 5u + 4u * level); }
+SSV_FUNC ssv_uint cube48pt_root(SSV_BUF buf) { return cube48pt_level_start(buf, 0u); }
+SSV_FUNC ssv_uint cube48pt_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 63u; }
+
+/* Width of a class-c field under the level's packed widths. */
+SSV_FUNC ssv_uint cube48pt_field_bits(ssv_uint widths, ssv_uint c) {
+  return c == CUBE48PT_DIRECT ? 6u + ((widths >> 15u) & 63u) : (widths >> (5u * c)) & 31u;
+}
+
+/* Bits taken by the fields of the first j children whose classes are the 2j bits of
+   `codes`, counted per class with masks instead of a loop. */
+SSV_FUNC ssv_uint cube48pt_fields_bits(ssv_uint widths, ssv_uint codes, ssv_uint j) {
+  ssv_uint m = codes & ((1u << (2u * j)) - 1u);
+  ssv_uint n3 = ssv_popcount(m & (m >> 1u) & 0x5555u);
+  ssv_uint n1 = ssv_popcount(m & ~(m >> 1u) & 0x5555u);
+  ssv_uint n2 = ssv_popcount((m >> 1u) & ~m & 0x5555u);
+  ssv_uint n0 = j - n1 - n2 - n3;
+  return n0 * cube48pt_field_bits(widths, 0u) + n1 * cube48pt_field_bits(widths, 1u) +
+         n2 * cube48pt_field_bits(widths, 2u) + n3 * cube48pt_field_bits(widths, 3u);
+}
+
+/* Size in bits of the inner node at bit `node` of `level`. */
+SSV_FUNC ssv_uint cube48pt_node_bits(SSV_BUF buf, ssv_uint level, ssv_uint node) {
+  ssv_uint k = ssv_popcount(cube48pt_bits(buf, node, 8u));
+  ssv_uint codes = cube48pt_bits(buf, node + 8u, 2u * k);
+  return 8u + 2u * k + cube48pt_fields_bits(cube48pt_widths(buf, level), codes, k);
+}
+
+SSV_FUNC ssv_uint cube48pt_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) { return cube48pt_bits(buf, node, 8u); }
+
+SSV_FUNC ssv_uint cube48pt_has_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot) {
+  return (cube48pt_bits(buf, node, 8u) >> slot) & 1u;
+}
+
+/* Bit position of stored child `slot` (present) of the inner node at bit `node` of
+   `level`, and the pointer's transform in `tag`. */
+SSV_FUNC ssv_uint cube48pt_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot, SSV_OUT(ssv_uint) tag) {
+  ssv_uint mask = cube48pt_bits(buf, node, 8u);
+  ssv_uint k = ssv_popcount(mask);
+  ssv_uint j = ssv_popcount(mask & ((1u << slot) - 1u));
+  ssv_uint codes = cube48pt_bits(buf, node + 8u, 2u * k);
+  ssv_uint widths = cube48pt_widths(buf, level);
+  ssv_uint c = (codes >> (2u * j)) & 3u;
+  ssv_uint p = node + 8u + 2u * k + cube48pt_fields_bits(widths, codes, j);
+  ssv_uint o = (widths >> 15u) & 63u;
+  if (c != CUBE48PT_DIRECT) {
+    ssv_uint w0 = widths & 31u;
+    ssv_uint w1 = (widths >> 5u) & 31u;
+    ssv_uint i = cube48pt_bits(buf, p, cube48pt_field_bits(widths, c));
+    if (c > 0u) i += 1u << w0;
+    if (c > 1u) i += 1u << w1;
+    p = cube48pt_table_start(buf, level) + i * (6u + o);
+  }
+  tag = cube48pt_bits(buf, p, 6u);
+  ssv_uint offset = cube48pt_bits(buf, p + 6u, o);
+  ssv_uint child_level = level + 1u;
+  ssv_uint scale = child_level + 1u == cube48pt_level_count(buf) ? 64u : 1u;
+  return cube48pt_level_start(buf, child_level) + offset * scale;
+}
+
+/* The 4^3 brick at bit `node` (64-bit aligned) of level L-2, in its stored frame. */
+SSV_FUNC void cube48pt_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SSV_OUT(ssv_uint) hi) {
+  lo = ssv_read32(buf, node >> 5u);
+  hi = ssv_read32(buf, (node >> 5u) + 1u);
+}
+
+/* The traversal's transform interface: cube48's group. */
+SSV_FUNC ssv_uint cube48pt_compose(ssv_uint a, ssv_uint b) { return cube48_compose(a, b); }
+SSV_FUNC ssv_uint cube48pt_slot(ssv_uint state, ssv_uint a) { return cube48_slot(state, a); }
+
+#endif
