@@ -40,9 +40,9 @@ void validate(const Structure& s) {
       if ((d1[size_t(l)] - d0[size_t(l)]) % 64 || d1[size_t(l)] != end) bad("brick level does not end the buffer");
       break;
     }
-    const uint64_t w0 = widths & 31u, w1 = widths >> 5 & 31u, w2 = widths >> 10 & 31u, o = widths >> 15 & 63u;
-    if (widths >> 21 || o < 1 || o > 32 || w0 > w1 || w1 > w2 || w2 >= 6 + o) bad("bad pointer widths at level " + std::to_string(l));
-    if (entries > (uint64_t(1) << w0) + (uint64_t(1) << w1) + (uint64_t(1) << w2)) bad("table of level " + std::to_string(l) + " overflows its classes");
+    const uint64_t w0 = widths & 31u, w1 = widths >> 5 & 31u, r = cube48pt_delta_bits(widths), o = cube48pt_offset_bits(widths);
+    if (widths >> 22 || o < 1 || o > 32 || r > o || w0 > w1 || w1 >= 6 + o) bad("bad pointer widths at level " + std::to_string(l));
+    if (entries > (uint64_t(1) << w0) + (uint64_t(1) << w1)) bad("table of level " + std::to_string(l) + " overflows its classes");
     entry[size_t(l)] = 6 + o;
     expect = d1[size_t(l)] + entries * entry[size_t(l)];
     if (expect > end) bad("table of level " + std::to_string(l) + " runs past the buffer");
@@ -77,15 +77,21 @@ void validate(const Structure& s) {
       const ssv_uint c = codes >> (2 * j++) & 3u;
       // Where the pointer lies (in the node or its table entry), checked before the read.
       const ssv_uint widths = cube48pt_widths(b, ssv_uint(l));
-      uint64_t p = node + 8 + 2 * uint64_t(std::popcount(mask)) + cube48pt_fields_bits(widths, codes, j - 1);
-      if (c != CUBE48PT_DIRECT) {
+      const uint64_t head = node + 8 + 2 * uint64_t(std::popcount(mask));
+      uint64_t p = head + cube48pt_fields_bits(widths, codes, j - 1);
+      if (c < CUBE48PT_DIRECT) {
         uint64_t i = cube48pt_bits(b, ssv_uint(p), cube48pt_field_bits(widths, c));
-        if (c > 0) i += uint64_t(1) << (widths & 31u);
-        if (c > 1) i += uint64_t(1) << (widths >> 5 & 31u);
+        if (c == 1) i += uint64_t(1) << (widths & 31u);
         if (i >= entries) bad("table index " + std::to_string(i) + " past the table" + at);
         p = d1[size_t(l)] + i * entry[size_t(l)];
       }
-      const uint64_t offset = cube48pt_bits(b, ssv_uint(p) + 6u, ssv_uint(entry[size_t(l)] - 6));
+      const ssv_uint first = c == CUBE48PT_RUN ? cube48pt_run_first(codes, j - 1) : 8u;
+      uint64_t offset = cube48pt_bits(b, ssv_uint(p) + 6u, ssv_uint(entry[size_t(l)] - 6));
+      if (first != 8u) {
+        const uint64_t q = head + cube48pt_fields_bits(widths, codes, first) + 6;
+        offset = uint64_t(cube48pt_bits(b, ssv_uint(q), cube48pt_offset_bits(widths))) +
+                 cube48pt_bits(b, ssv_uint(p) + 6u, cube48pt_delta_bits(widths));
+      }
       const uint64_t units = l + 1 == leaf ? bricks : d1[size_t(l) + 1] - d0[size_t(l) + 1];
       if (cube48pt_bits(b, ssv_uint(p), 6u) >= cube48::kCount) bad("bad transform" + at);
       if (offset >= units) bad("pointer past level " + std::to_string(l + 1) + at);

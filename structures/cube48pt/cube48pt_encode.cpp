@@ -43,9 +43,7 @@ struct Pairs {
   }
 };
 
-Pairs pairs_of(const Level& lv) {
-  std::vector<uint64_t> keys(lv.child.size());
-  for (size_t i = 0; i < keys.size(); ++i) keys[i] = uint64_t(lv.child[i]) << 6 | lv.tag[i];
+Pairs pairs_of(std::vector<uint64_t> keys) {
   std::sort(keys.begin(), keys.end());
   Pairs p;
   for (size_t i = 0; i < keys.size();) {
@@ -66,19 +64,10 @@ Pairs pairs_of(const Level& lv) {
   return p;
 }
 
-// The class of table position r under `code` (3: direct).
+// The class of table position r under `code` (a direct pointer past the table).
 unsigned class_of(const LevelCode& code, uint64_t r) {
   if (r >= code.entries) return CUBE48PT_DIRECT;
-  for (unsigned c = 0; c < 3; ++c) {
-    if (r < uint64_t(1) << code.w[c]) return c;
-    r -= uint64_t(1) << code.w[c];
-  }
-  return CUBE48PT_DIRECT;
-}
-uint64_t class_base(const LevelCode& code, unsigned c) {
-  uint64_t b = 0;
-  for (unsigned i = 0; i < c; ++i) b += uint64_t(1) << code.w[i];
-  return b;
+  return r < uint64_t(1) << code.w[0] ? 0u : 1u;
 }
 unsigned field_bits(const LevelCode& code, unsigned c) { return c == CUBE48PT_DIRECT ? 6 + code.offset_bits : code.w[c]; }
 
@@ -108,56 +97,138 @@ LevelCode choose_code(const std::vector<uint64_t>& f, uint64_t nodes, unsigned o
   // pairs, most referenced first, while that pays; a class not filled ends the table.
   const unsigned maxw = unsigned(std::min<uint64_t>(D - 1, std::bit_width(N)));
   for (unsigned w0 = 0; w0 <= maxw; ++w0)
-    for (unsigned w1 = w0; w1 <= maxw; ++w1)
-      for (unsigned w2 = w1; w2 <= maxw; ++w2) {
-        const unsigned w[3] = {w0, w1, w2};
-        uint64_t i = 0, cost = 0;
-        for (unsigned c = 0; c < 3; ++c) {
-          const uint64_t cap = uint64_t(1) << w[c], gain = D - w[c], end = std::min(N, i + cap);
-          const auto it = std::partition_point(f.begin() + ptrdiff_t(i), f.begin() + ptrdiff_t(end), [&](uint64_t x) { return x * gain > D; });
-          const uint64_t m = uint64_t(it - f.begin()) - i;
-          cost += (F[i + m] - F[i]) * w[c] + m * D;
-          i += m;
-          if (m < cap) break;
-        }
-        cost += (K - F[i]) * D + 8 * nodes + 2 * K;
-        if (cost < best.bits) best = {{w0, w1, w2}, offset_bits, i, cost};
+    for (unsigned w1 = w0; w1 <= maxw; ++w1) {
+      const unsigned w[2] = {w0, w1};
+      uint64_t i = 0, cost = 0;
+      for (unsigned c = 0; c < 2; ++c) {
+        const uint64_t cap = uint64_t(1) << w[c], gain = D - w[c], end = std::min(N, i + cap);
+        const auto it = std::partition_point(f.begin() + ptrdiff_t(i), f.begin() + ptrdiff_t(end), [&](uint64_t x) { return x * gain > D; });
+        const uint64_t m = uint64_t(it - f.begin()) - i;
+        cost += (F[i + m] - F[i]) * w[c] + m * D;
+        i += m;
+        if (m < cap) break;
       }
+      cost += (K - F[i]) * D + 8 * nodes + 2 * K;
+      if (cost < best.bits) best = {{w0, w1}, 0, offset_bits, i, cost};
+    }
   return best;
 }
 
-Structure encode(const Dag& dag, const EncodeInput& in, bool tables) {
+unsigned choose_delta_bits(const std::vector<uint64_t>& deltas, unsigned offset_bits) {
+  unsigned best = offset_bits;
+  uint64_t best_bits = uint64_t(deltas.size()) * offset_bits;
+  for (unsigned r = 0; r < offset_bits; ++r) {
+    uint64_t bits = 0;
+    for (uint64_t d : deltas) bits += d < uint64_t(1) << r ? r : offset_bits;
+    if (bits < best_bits) best = r, best_bits = bits;
+  }
+  return best;
+}
+
+Structure encode(const Dag& dag, const EncodeInput& in, bool coded) {
   const int L = int(dag.levels.size());
   if (L < 2) throw UsageError("cube48pt: at least 2 levels");
   const int leaf = L - 2, n = L - 1;
   const uint64_t bricks = dag.levels[size_t(leaf)].size();
+  // owned[l][id]: the node has one reference, so it can sit in its parent's run.
+  std::vector<std::vector<uint8_t>> owned(static_cast<size_t>(n));
+  owned[0].assign(dag.levels[0].size(), 0);
+  for (int l = 0; l < leaf; ++l) {
+    std::vector<uint32_t> refs(dag.levels[size_t(l) + 1].size(), 0);
+    for (uint32_t c : dag.levels[size_t(l)].child) ++refs[c];
+    owned[size_t(l) + 1].resize(refs.size());
+    for (size_t i = 0; i < refs.size(); ++i) owned[size_t(l) + 1][i] = coded && refs[i] == 1;
+  }
   std::vector<Pairs> pairs(size_t(std::max(leaf, 0)));
   std::vector<LevelCode> code(static_cast<size_t>(n));
   std::vector<uint64_t> units(static_cast<size_t>(n)), node_bits(static_cast<size_t>(n));
-  std::vector<std::vector<uint64_t>> pos(static_cast<size_t>(n));  // node id -> bit offset in its level
+  std::vector<std::vector<uint64_t>> size(static_cast<size_t>(n));  // node id -> size in its level's units
+  size[size_t(leaf)].assign(bricks, 1);
   units[size_t(leaf)] = bricks;
+  // The delta of each run child after its run's first: the units of the run before it.
+  auto for_each_run_child = [&](int l, uint32_t id, auto&& fn) {
+    const Level& lv = dag.levels[size_t(l)];
+    const unsigned k = unsigned(std::popcount(unsigned(lv.mask[id])));
+    uint64_t delta = 0;
+    bool first = true;
+    for (unsigned i = 0; i < k; ++i) {
+      const uint32_t e = lv.first[id] + i, c = lv.child[e];
+      if (!owned[size_t(l) + 1][c]) continue;
+      fn(i, first, delta);
+      first = false;
+      delta += size[size_t(l) + 1][c];
+    }
+  };
   // Bottom up: a level's direct pointers are as wide as the level below is long.
   for (int l = leaf - 1; l >= 0; --l) {
     const Level& lv = dag.levels[size_t(l)];
-    pairs[size_t(l)] = pairs_of(lv);
     const uint64_t u = units[size_t(l) + 1];
     const unsigned o = u > 1 ? unsigned(std::bit_width(u - 1)) : 1u;
     if (o > 32) throw LimitError("cube48pt: level " + std::to_string(l + 1) + " is over 2^32 bits");
+    std::vector<uint64_t> keys, deltas;
+    uint64_t run_bits = 0;
+    for (uint32_t e = 0; e < lv.child.size(); ++e)
+      if (!owned[size_t(l) + 1][lv.child[e]]) keys.push_back(uint64_t(lv.child[e]) << 6 | lv.tag[e]);
+    for (uint32_t id = 0; id < lv.size(); ++id)
+      for_each_run_child(l, id, [&](unsigned, bool first, uint64_t delta) {
+        if (first) run_bits += 2 + 6 + o;
+        else deltas.push_back(delta);
+      });
+    pairs[size_t(l)] = pairs_of(std::move(keys));
     LevelCode& c = code[size_t(l)];
-    c = choose_code(pairs[size_t(l)].ranked, lv.size(), o, tables);
-    pos[size_t(l)].resize(lv.size());
-    uint64_t at = 0;
+    c = choose_code(pairs[size_t(l)].ranked, lv.size(), o, coded);
+    c.delta_bits = choose_delta_bits(deltas, o);
+    for (uint64_t d : deltas) run_bits += 2 + 6 + (d < uint64_t(1) << c.delta_bits ? c.delta_bits : o);
+    c.bits += run_bits;
+    size[size_t(l)].resize(lv.size());
+    uint64_t total = 0;
     for (uint32_t id = 0; id < lv.size(); ++id) {
-      pos[size_t(l)][id] = at;
       const unsigned k = unsigned(std::popcount(unsigned(lv.mask[id])));
-      at += 8 + 2 * k;
+      uint64_t bits = 8 + 2 * k;
       for (unsigned i = 0; i < k; ++i) {
         const uint32_t e = lv.first[id] + i;
-        at += field_bits(c, class_of(c, pairs[size_t(l)].rank_of(uint64_t(lv.child[e]) << 6 | lv.tag[e])));
+        if (!owned[size_t(l) + 1][lv.child[e]]) bits += field_bits(c, class_of(c, pairs[size_t(l)].rank_of(uint64_t(lv.child[e]) << 6 | lv.tag[e])));
+      }
+      for_each_run_child(l, id, [&](unsigned, bool first, uint64_t delta) {
+        bits += 6 + (!first && delta < uint64_t(1) << c.delta_bits ? c.delta_bits : o);
+      });
+      size[size_t(l)][id] = bits;
+      total += bits;
+    }
+    node_bits[size_t(l)] = total;
+    units[size_t(l)] = total;
+  }
+  // Top down: each level in the order of its parents' runs, the shared nodes after them.
+  std::vector<std::vector<uint64_t>> pos(static_cast<size_t>(n));  // node id -> offset in units
+  for (int l = 0; l < n; ++l) {
+    const size_t count = dag.levels[size_t(l)].size();
+    std::vector<uint32_t> order;
+    order.reserve(count);
+    if (l == 0) {
+      order.push_back(dag.root);
+    } else {
+      const Level& up = dag.levels[size_t(l) - 1];
+      const std::vector<uint64_t>& up_pos = pos[size_t(l) - 1];
+      std::vector<uint32_t> up_order(up.size());
+      for (uint32_t id = 0; id < up.size(); ++id) up_order[id] = id;
+      std::sort(up_order.begin(), up_order.end(), [&](uint32_t a, uint32_t b) { return up_pos[a] < up_pos[b]; });
+      for (uint32_t p : up_order) {
+        const unsigned k = unsigned(std::popcount(unsigned(up.mask[p])));
+        for (unsigned i = 0; i < k; ++i) {
+          const uint32_t c = up.child[up.first[p] + i];
+          if (owned[size_t(l)][c]) order.push_back(c);
+        }
       }
     }
-    node_bits[size_t(l)] = at;
-    units[size_t(l)] = at;
+    for (uint32_t id = 0; id < count; ++id)
+      if (!owned[size_t(l)][id] && !(l == 0 && id == dag.root)) order.push_back(id);
+    if (order.size() != count) throw Error("cube48pt: a node of level " + std::to_string(l) + " is not placed once");
+    pos[size_t(l)].assign(count, 0);
+    uint64_t at = 0;
+    for (uint32_t id : order) {
+      pos[size_t(l)][id] = at;
+      at += size[size_t(l)][id];
+    }
   }
   std::vector<uint64_t> d0(static_cast<size_t>(n)), d1(static_cast<size_t>(n));
   uint64_t at = 32 * (2 + 4 * uint64_t(n)), data_bits = 0;
@@ -181,12 +252,12 @@ Structure encode(const Dag& dag, const EncodeInput& in, bool tables) {
     words[2 + 4 * size_t(l)] = uint32_t(d0[size_t(l)]);
     words[3 + 4 * size_t(l)] = uint32_t(d1[size_t(l)]);
     if (l < leaf) {
-      words[4 + 4 * size_t(l)] = cube48pt_pack_widths(c.w[0], c.w[1], c.w[2], c.offset_bits);
+      words[4 + 4 * size_t(l)] = cube48pt_pack_widths(c.w[0], c.w[1], c.delta_bits, c.offset_bits);
       words[5 + 4 * size_t(l)] = uint32_t(c.entries);
     }
   }
-  // The offset of a pointer to child id of level l + 1.
-  auto offset_of = [&](int l, uint32_t child) { return l + 1 == leaf ? uint64_t(child) : pos[size_t(l) + 1][child]; };
+  // The offset of a pointer to child id of level l + 1 (bricks: positions are indices).
+  auto offset_of = [&](int l, uint32_t child) { return pos[size_t(l) + 1][child]; };
   for (int l = 0; l < leaf; ++l) {
     const Level& lv = dag.levels[size_t(l)];
     const LevelCode& c = code[size_t(l)];
@@ -197,19 +268,44 @@ Structure encode(const Dag& dag, const EncodeInput& in, bool tables) {
       const unsigned k = unsigned(std::popcount(unsigned(lv.mask[id])));
       put_bits(words, p, 8, lv.mask[id]);
       uint64_t field = p + 8 + 2 * k;
+      uint64_t run_base = 0;
+      bool run_open = false;
       for (unsigned i = 0; i < k; ++i) {
-        const uint32_t e = lv.first[id] + i;
-        const uint64_t r = pr.rank_of(uint64_t(lv.child[e]) << 6 | lv.tag[e]);
-        const unsigned cl = class_of(c, r);
+        const uint32_t e = lv.first[id] + i, child = lv.child[e];
+        unsigned cl = CUBE48PT_DIRECT;
+        uint64_t r = 0;
+        if (owned[size_t(l) + 1][child]) {
+          const uint64_t off = offset_of(l, child);
+          cl = CUBE48PT_RUN;
+          put_bits(words, field, 6, lv.tag[e]);
+          if (!run_open) {
+            run_open = true;
+            run_base = off;
+            put_bits(words, field + 6, c.offset_bits, off);
+            field += 6 + c.offset_bits;
+          } else if (off - run_base < uint64_t(1) << c.delta_bits) {
+            put_bits(words, field + 6, c.delta_bits, off - run_base);
+            field += 6 + c.delta_bits;
+          } else {
+            cl = CUBE48PT_DIRECT;
+            put_bits(words, field + 6, c.offset_bits, off);
+            field += 6 + c.offset_bits;
+          }
+          put_bits(words, p + 8 + 2 * i, 2, cl);
+          continue;
+        }
+        r = pr.rank_of(uint64_t(child) << 6 | lv.tag[e]);
+        cl = class_of(c, r);
         put_bits(words, p + 8 + 2 * i, 2, cl);
         if (cl == CUBE48PT_DIRECT) {
           put_bits(words, field, 6, lv.tag[e]);
-          put_bits(words, field + 6, c.offset_bits, offset_of(l, lv.child[e]));
+          put_bits(words, field + 6, c.offset_bits, offset_of(l, child));
         } else {
-          put_bits(words, field, c.w[cl], r - class_base(c, cl));
+          put_bits(words, field, c.w[cl], cl == 0 ? r : r - (uint64_t(1) << c.w[0]));
         }
         field += field_bits(c, cl);
       }
+      if (field - p != size[size_t(l)][id]) throw Error("cube48pt: node size mismatch at level " + std::to_string(l));
     }
     for (size_t i = 0; i < pr.key.size(); ++i) {
       if (pr.rank[i] >= c.entries) continue;
@@ -220,7 +316,7 @@ Structure encode(const Dag& dag, const EncodeInput& in, bool tables) {
   }
   for (uint32_t id = 0; id < bricks; ++id) {
     const uint64_t b = brick_of(dag, id);
-    const size_t w = size_t((d0[size_t(leaf)] + 64 * uint64_t(id)) / 32);
+    const size_t w = size_t((d0[size_t(leaf)] + 64 * pos[size_t(leaf)][id]) / 32);
     words[w] = uint32_t(b);
     words[w + 1] = uint32_t(b >> 32);
   }

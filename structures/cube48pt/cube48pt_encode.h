@@ -10,23 +10,30 @@ namespace ssv::cube48pt {
 
 inline constexpr Format kFormat = Format(8);  // the structure file's format code
 
-// The widths of one level's pointers, as chosen by the encoder: classes 0-2 index the
-// first `entries` table entries (class c holds at most 2^w[c] of them), the rest are
-// direct pointers of 6 + offset_bits bits.
+// The code of one level's pointers, as chosen by the encoder: classes 0 and 1 index the
+// first `entries` table entries (class c holds at most 2^w[c] of them), a run's later
+// children are deltas of delta_bits bits, the rest are direct pointers of
+// 6 + offset_bits bits.
 struct LevelCode {
-  unsigned w[3] = {0, 0, 0};
+  unsigned w[2] = {0, 0};
+  unsigned delta_bits = 0;
   unsigned offset_bits = 1;
   uint64_t entries = 0;
-  uint64_t bits = 0;  // node bits of the level with this code, table included
+  uint64_t bits = 0;  // what choose_code prices: headers, the table and the pointers of f
 };
 
-// The cheapest code of a level whose (child, transform) pairs are referenced f[i] times
-// (sorted, most first), with direct pointers of 6 + offset_bits bits and `nodes` headers.
-// With tables off, every pointer is direct.
+// The cheapest table code of a level whose (child, transform) pairs outside runs are
+// referenced f[i] times (sorted, most first), with direct pointers of 6 + offset_bits bits
+// and `nodes` headers (8 bits each and 2 per pointer of f). With tables off, every such
+// pointer is direct.
 LevelCode choose_code(const std::vector<uint64_t>& f, uint64_t nodes, unsigned offset_bits, bool tables = true);
+// The delta width (0 .. offset_bits) that codes the later run children, whose offsets
+// lie `deltas` after their run's first, cheapest; one too far is a direct pointer.
+unsigned choose_delta_bits(const std::vector<uint64_t>& deltas, unsigned offset_bits);
 
-// `tables` off: every pointer direct (the tests' reference for what the tables save).
-Structure encode(const cube48::Dag& dag, const EncodeInput& in, bool tables = true);
+// `coded` off: no tables and no runs, every pointer direct (the tests' reference for
+// what the frequency code saves).
+Structure encode(const cube48::Dag& dag, const EncodeInput& in, bool coded = true);
 // Throws FormatError unless the descriptors, every reachable pointer, table index and
 // transform are in range and the node counts per level are the recorded ones.
 void validate(const Structure& s);

@@ -1,15 +1,18 @@
 /* CUBE48PT layout: the 48-symmetry DAG of cube48 (cube48_reduce.h) with its pointers coded
    by frequency: bit-packed nodes, per-level pointer tables of the most referenced
-   (child, transform) pairs addressed by 3 classes of short indices, and direct pointers
-   exactly as wide as their level needs. No decompression: the traversal reads it as is.
+   (child, transform) pairs under 2 index widths, direct pointers exactly as wide as their
+   level needs, and runs: the children referenced by their parent only are stored next to
+   each other, so that all but the first are a short delta. No decompression pass: the
+   traversal reads it as is.
 
    Why (crytek-sponza, cube48 at 2K^3, 1,682,576 bytes): headers 10%, pointers 74% (short
    16-bit 31%, long 32-bit 42%), 64-bit bricks 16%. Pointers into the bricks: 298,749 over
    71,939 (child, transform) pairs; the top 255 pairs take 37% of them, the top 4,095 65%.
-   Higher up pairs are mostly referenced once (L7: 91% of 67,679 pairs), so there a direct
-   pointer of 6 + log2(level size) bits is what pays. Bricks have 6.2 of 8 children
-   non-empty, so masked bricks would save less than their byte-granular pointers cost:
-   bricks stay 64-bit and are addressed by index.
+   Higher up pairs are mostly referenced once (L7: 91% of 67,679 pairs; 48% of its
+   101,678 pointers go to nodes that only they reference, 32% are such a node's second to
+   eighth sibling), which tables cannot help and runs can. Bricks have 6.2 of 8 children
+   non-empty, so masked bricks would save less than their longer pointers cost: bricks
+   stay 64-bit and are addressed by index.
 
    Buffer of 32-bit words; positions are bit indices from the buffer start (bit b is bit
    b % 32 of word b / 32), so a buffer holds at most 2^32 bits:
@@ -18,9 +21,10 @@
      words 2 + 4l .. 5 + 4l, the descriptor of level l:
        d0            bit position of the level's first node
        d1            bit position of the level's pointer table (its end of nodes)
-       d2            bits 0-4 w0, 5-9 w1, 10-14 w2: index widths of classes 0-2 of the
-                     level's pointers; bits 15-20 o: offset width of a direct pointer
-       d3            number of table entries
+       d2            bits 0-4 w0, 5-9 w1: index widths of classes 0 and 1 of the level's
+                     pointers; bits 10-15 r: delta width of a run; bits 16-21 o: offset
+                     width of a direct pointer (r <= o)
+       d3            number of table entries (at most 2^w0 + 2^w1)
      (the brick level: d0 on a 64-bit boundary, d1 its end, d2 = d3 = 0)
      then per inner level its nodes, then its table; then the bricks; one zero word.
 
@@ -28,9 +32,12 @@
      [p, p+8)          mask, bit s: child slot s present
      [p+8, p+8+2k)     2-bit class c_j of the j-th present child (slot order)
      then one field per present child, slot order:
-       class 0, 1, 2   a w_c-bit index i; the pointer is table entry
-                       i + (c > 0 ? 2^w0 : 0) + (c > 1 ? 2^w1 : 0)
-       class 3         a direct pointer: 6-bit transform, then o-bit offset
+       class 0         a w0-bit index i: the pointer is table entry i
+       class 1         a w1-bit index i: the pointer is table entry 2^w0 + i
+       class 2         a direct pointer: 6-bit transform, then o-bit offset
+       class 3         the node's first class-3 child: a direct pointer (its offset is the
+                       run's base); any later one: 6-bit transform, then an r-bit delta,
+                       its offset being the base plus the delta
    Table entry j at d1 + j (6 + o): a direct pointer, the same 6 + o bits.
    An offset counts bits of the child level from its d0, or bricks (64 bits) for the brick
    level. A child's geometry is its pointer's transform (cube48_group.h) applied to the
@@ -41,11 +48,12 @@
 #include "structures/common/layout_shim.h"
 #include "structures/cube48/cube48_layout.h"
 
-#define CUBE48PT_DIRECT 3u
+#define CUBE48PT_DIRECT 2u
+#define CUBE48PT_RUN 3u
 
 /* Field packers, used by the encoder so the bits are written where this header reads them. */
-SSV_FUNC ssv_uint cube48pt_pack_widths(ssv_uint w0, ssv_uint w1, ssv_uint w2, ssv_uint o) {
-  return w0 | (w1 << 5u) | (w2 << 10u) | (o << 15u);
+SSV_FUNC ssv_uint cube48pt_pack_widths(ssv_uint w0, ssv_uint w1, ssv_uint r, ssv_uint o) {
+  return w0 | (w1 << 5u) | (r << 10u) | (o << 16u);
 }
 
 /* w bits (0..32) at bit position pos; the buffer ends with a zero word so pos + w may
@@ -66,21 +74,34 @@ SSV_FUNC ssv_uint cube48pt_table_size(SSV_BUF buf, ssv_uint level) { return ssv_
 SSV_FUNC ssv_uint cube48pt_root(SSV_BUF buf) { return cube48pt_level_start(buf, 0u); }
 SSV_FUNC ssv_uint cube48pt_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 63u; }
 
-/* Width of a class-c field under the level's packed widths. */
+SSV_FUNC ssv_uint cube48pt_offset_bits(ssv_uint widths) { return (widths >> 16u) & 63u; }
+SSV_FUNC ssv_uint cube48pt_delta_bits(ssv_uint widths) { return (widths >> 10u) & 63u; }
+
+/* Width of a class-c field under the level's packed widths (a run's first field excepted). */
 SSV_FUNC ssv_uint cube48pt_field_bits(ssv_uint widths, ssv_uint c) {
-  return c == CUBE48PT_DIRECT ? 6u + ((widths >> 15u) & 63u) : (widths >> (5u * c)) & 31u;
+  if (c == CUBE48PT_DIRECT) return 6u + cube48pt_offset_bits(widths);
+  if (c == CUBE48PT_RUN) return 6u + cube48pt_delta_bits(widths);
+  return (widths >> (5u * c)) & 31u;
 }
 
 /* Bits taken by the fields of the first j children whose classes are the 2j bits of
-   `codes`, counted per class with masks instead of a loop. */
+   `codes`, counted per class with masks instead of a loop; a run's first field is a
+   direct pointer. */
 SSV_FUNC ssv_uint cube48pt_fields_bits(ssv_uint widths, ssv_uint codes, ssv_uint j) {
   ssv_uint m = codes & ((1u << (2u * j)) - 1u);
   ssv_uint n3 = ssv_popcount(m & (m >> 1u) & 0x5555u);
   ssv_uint n1 = ssv_popcount(m & ~(m >> 1u) & 0x5555u);
   ssv_uint n2 = ssv_popcount((m >> 1u) & ~m & 0x5555u);
   ssv_uint n0 = j - n1 - n2 - n3;
+  ssv_uint first = n3 > 0u ? cube48pt_offset_bits(widths) - cube48pt_delta_bits(widths) : 0u;
   return n0 * cube48pt_field_bits(widths, 0u) + n1 * cube48pt_field_bits(widths, 1u) +
-         n2 * cube48pt_field_bits(widths, 2u) + n3 * cube48pt_field_bits(widths, 3u);
+         n2 * cube48pt_field_bits(widths, 2u) + n3 * cube48pt_field_bits(widths, 3u) + first;
+}
+
+/* The index among the first j children of the first class-3 one, or 8 if none. */
+SSV_FUNC ssv_uint cube48pt_run_first(ssv_uint codes, ssv_uint j) {
+  ssv_uint m = codes & (codes >> 1u) & 0x5555u & ((1u << (2u * j)) - 1u);
+  return m == 0u ? 8u : ssv_popcount((m & (0u - m)) - 1u) >> 1u;
 }
 
 /* Size in bits of the inner node at bit `node` of `level`. */
@@ -105,18 +126,23 @@ SSV_FUNC ssv_uint cube48pt_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv
   ssv_uint codes = cube48pt_bits(buf, node + 8u, 2u * k);
   ssv_uint widths = cube48pt_widths(buf, level);
   ssv_uint c = (codes >> (2u * j)) & 3u;
-  ssv_uint p = node + 8u + 2u * k + cube48pt_fields_bits(widths, codes, j);
-  ssv_uint o = (widths >> 15u) & 63u;
-  if (c != CUBE48PT_DIRECT) {
-    ssv_uint w0 = widths & 31u;
-    ssv_uint w1 = (widths >> 5u) & 31u;
+  ssv_uint head = node + 8u + 2u * k;
+  ssv_uint p = head + cube48pt_fields_bits(widths, codes, j);
+  ssv_uint o = cube48pt_offset_bits(widths);
+  ssv_uint offset;
+  if (c < CUBE48PT_DIRECT) {
     ssv_uint i = cube48pt_bits(buf, p, cube48pt_field_bits(widths, c));
-    if (c > 0u) i += 1u << w0;
-    if (c > 1u) i += 1u << w1;
+    if (c == 1u) i += 1u << (widths & 31u);
     p = cube48pt_table_start(buf, level) + i * (6u + o);
   }
   tag = cube48pt_bits(buf, p, 6u);
-  ssv_uint offset = cube48pt_bits(buf, p + 6u, o);
+  ssv_uint first = c == CUBE48PT_RUN ? cube48pt_run_first(codes, j) : 8u;
+  if (first == 8u) {
+    offset = cube48pt_bits(buf, p + 6u, o);
+  } else {
+    ssv_uint base = cube48pt_bits(buf, head + cube48pt_fields_bits(widths, codes, first) + 6u, o);
+    offset = base + cube48pt_bits(buf, p + 6u, cube48pt_delta_bits(widths));
+  }
   ssv_uint child_level = level + 1u;
   ssv_uint scale = child_level + 1u == cube48pt_level_count(buf) ? 64u : 1u;
   return cube48pt_level_start(buf, child_level) + offset * scale;

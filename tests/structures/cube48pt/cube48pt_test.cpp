@@ -84,14 +84,23 @@ TEST(Cube48pt, DecodesToExactlyItsVoxelsWithCube48sNodes) {
       EXPECT_EQ(decoded(b.pt), b.codes) << "L" << levels << " kind " << int(k);
       EXPECT_EQ(b.pt.info().nodes_per_level, b.cube.info().nodes_per_level);
     }
+  int runs = 0, tables = 0;
   for (int levels : {4, 6, 7}) {
     const Built b = build(motifs(levels, 5), levels);
     EXPECT_EQ(decoded(b.pt), b.codes) << "motifs L" << levels;
+    const ssv_buf_t buf{b.pt.words().data()};
+    for (ssv_uint l = 0; l + 2 < ssv_uint(levels); ++l) {
+      runs += cube48pt_delta_bits(cube48pt_widths(buf, l)) > 0;
+      tables += cube48pt_table_size(buf, l) > 0;
+    }
   }
+  // Both parts of the code are exercised: runs with deltas, and tables.
+  EXPECT_GT(runs, 0);
+  EXPECT_GT(tables, 0);
 }
 
-// The encoder's code against every (w0 <= w1 <= w2, entries) choice priced from the
-// definition: fields of 8 + 2 bits per node and child, w_c per indexed pointer, 6 + o per
+// The encoder's code against every (w0 <= w1, entries) choice priced from the
+// definition: 8 bits per node and 2 per pointer, w_c per indexed pointer, 6 + o per
 // direct pointer and per table entry.
 uint64_t brute_best(const std::vector<uint64_t>& f, uint64_t nodes, unsigned o) {
   const uint64_t D = 6 + o;
@@ -99,22 +108,14 @@ uint64_t brute_best(const std::vector<uint64_t>& f, uint64_t nodes, unsigned o) 
   for (uint64_t x : f) K += x;
   uint64_t best = 8 * nodes + 2 * K + K * D;
   for (unsigned w0 = 0; w0 < D; ++w0)
-    for (unsigned w1 = w0; w1 < D; ++w1)
-      for (unsigned w2 = w1; w2 < D; ++w2) {
-        const uint64_t cap = (uint64_t(1) << w0) + (uint64_t(1) << w1) + (uint64_t(1) << w2);
-        for (uint64_t T = 0; T <= std::min<uint64_t>(cap, f.size()); ++T) {
-          uint64_t bits = 8 * nodes + 2 * K;
-          for (uint64_t i = 0; i < f.size(); ++i) {
-            if (i >= T) {
-              bits += f[i] * D;
-              continue;
-            }
-            const unsigned w = i < (uint64_t(1) << w0) ? w0 : i < (uint64_t(1) << w0) + (uint64_t(1) << w1) ? w1 : w2;
-            bits += f[i] * w + D;
-          }
-          best = std::min(best, bits);
-        }
+    for (unsigned w1 = w0; w1 < D; ++w1) {
+      const uint64_t cap = (uint64_t(1) << w0) + (uint64_t(1) << w1);
+      for (uint64_t T = 0; T <= std::min<uint64_t>(cap, f.size()); ++T) {
+        uint64_t bits = 8 * nodes + 2 * K;
+        for (uint64_t i = 0; i < f.size(); ++i) bits += i >= T ? f[i] * D : f[i] * (i < (uint64_t(1) << w0) ? w0 : w1) + D;
+        best = std::min(best, bits);
       }
+    }
   return best;
 }
 
@@ -135,9 +136,30 @@ TEST(Cube48pt, PointerCodeIsTheCheapest) {
   EXPECT_GT(used_tables, 10);
 }
 
-// The tables never cost bytes (the all-direct code is one of the choices), and save some
-// where references repeat.
-TEST(Cube48pt, TablesNeverAddBytes) {
+TEST(Cube48pt, DeltaWidthIsTheCheapest) {
+  test::SplitMix rng{23};
+  for (int c = 0; c < 40; ++c) {
+    const unsigned o = 1 + unsigned(rng.below(12));
+    std::vector<uint64_t> d(rng.below(30));
+    for (auto& x : d) x = rng.below(uint32_t(1) << (rng.below(3) == 0 ? o : std::min(o, 4u)));
+    uint64_t best = UINT64_MAX;
+    for (unsigned r = 0; r <= o; ++r) {
+      uint64_t bits = 0;
+      for (uint64_t x : d) bits += x < (uint64_t(1) << r) ? r : o;
+      best = std::min(best, bits);
+    }
+    const unsigned r = cube48pt::choose_delta_bits(d, o);
+    ASSERT_LE(r, o);
+    uint64_t bits = 0;
+    for (uint64_t x : d) bits += x < (uint64_t(1) << r) ? r : o;
+    EXPECT_EQ(bits, best) << "case " << c;
+  }
+}
+
+// The frequency code never costs bytes (all direct is one of its choices: a run's first
+// child is a direct pointer, its deltas are never wider), and saves some where
+// references repeat.
+TEST(Cube48pt, FrequencyCodeNeverAddsBytes) {
   for (int levels : {5, 6, 7}) {
     const Built b = build(motifs(levels, 9), levels);
     const Structure direct = cube48pt::encode(b.dag, b.in, false);
@@ -168,8 +190,8 @@ TEST(Cube48pt, CorruptionIsAFormatError) {
   int tabled = 0;
   for (size_t l = 0; l + 1 < n; ++l) {
     const uint32_t widths = w[4 + 4 * l], entries = w[5 + 4 * l];
-    EXPECT_THROW(validate_structure(with(s, 4 + 4 * l, widths | 1u << 21)), FormatError);
-    EXPECT_THROW(validate_structure(with(s, 4 + 4 * l, (widths & ~(63u << 15)) | 40u << 15)), FormatError);
+    EXPECT_THROW(validate_structure(with(s, 4 + 4 * l, widths | 1u << 22)), FormatError);
+    EXPECT_THROW(validate_structure(with(s, 4 + 4 * l, (widths & ~(63u << 16)) | 40u << 16)), FormatError);
     EXPECT_THROW(validate_structure(with(s, 2 + 4 * l, w[2 + 4 * l] + 1)), FormatError);
     if (entries) {
       ++tabled;
