@@ -85,15 +85,18 @@ void validate(const Structure& s) {
         if (i >= entries) bad("table index " + std::to_string(i) + " past the table" + at);
         p = d1[size_t(l)] + i * entry[size_t(l)];
       }
-      const ssv_uint first = c == CUBE48PT_RUN ? cube48pt_run_first(codes, j - 1) : 8u;
-      uint64_t offset = cube48pt_bits(b, ssv_uint(p) + 6u, ssv_uint(entry[size_t(l)] - 6));
-      if (first != 8u) {
-        const uint64_t q = head + cube48pt_fields_bits(widths, codes, first) + 6;
-        offset = uint64_t(cube48pt_bits(b, ssv_uint(q), cube48pt_offset_bits(widths))) +
-                 cube48pt_bits(b, ssv_uint(p) + 6u, cube48pt_delta_bits(widths));
+      uint64_t offset = 0;
+      if (c == CUBE48PT_RUN) {
+        const ssv_uint first = cube48pt_run_first(codes, j - 1);
+        const ssv_uint o = cube48pt_offset_bits(widths);
+        offset = first == 8u ? cube48pt_bits(b, ssv_uint(p), o)
+                             : uint64_t(cube48pt_bits(b, ssv_uint(head + cube48pt_fields_bits(widths, codes, first)), o)) +
+                                   cube48pt_bits(b, ssv_uint(p), cube48pt_delta_bits(widths));
+      } else {
+        offset = cube48pt_bits(b, ssv_uint(p) + 6u, ssv_uint(entry[size_t(l)] - 6));
+        if (cube48pt_bits(b, ssv_uint(p), 6u) >= cube48::kCount) bad("bad transform" + at);
       }
       const uint64_t units = l + 1 == leaf ? bricks : d1[size_t(l) + 1] - d0[size_t(l) + 1];
-      if (cube48pt_bits(b, ssv_uint(p), 6u) >= cube48::kCount) bad("bad transform" + at);
       if (offset >= units) bad("pointer past level " + std::to_string(l + 1) + at);
       ssv_uint tag = 0;
       const uint64_t child = cube48pt_child(b, ssv_uint(l), ssv_uint(node), slot, tag);

@@ -119,13 +119,14 @@ unsigned choose_delta_bits(const std::vector<uint64_t>& deltas, unsigned offset_
   uint64_t best_bits = uint64_t(deltas.size()) * offset_bits;
   for (unsigned r = 0; r < offset_bits; ++r) {
     uint64_t bits = 0;
-    for (uint64_t d : deltas) bits += d < uint64_t(1) << r ? r : offset_bits;
+    for (uint64_t d : deltas) bits += d < uint64_t(1) << r ? r : 6 + offset_bits;
     if (bits < best_bits) best = r, best_bits = bits;
   }
   return best;
 }
 
-Structure encode(const Dag& dag, const EncodeInput& in, bool coded) {
+Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
+  Dag dag = graph;
   const int L = int(dag.levels.size());
   if (L < 2) throw UsageError("cube48pt: at least 2 levels");
   const int leaf = L - 2, n = L - 1;
@@ -138,6 +139,44 @@ Structure encode(const Dag& dag, const EncodeInput& in, bool coded) {
     for (uint32_t c : dag.levels[size_t(l)].child) ++refs[c];
     owned[size_t(l) + 1].resize(refs.size());
     for (size_t i = 0; i < refs.size(); ++i) owned[size_t(l) + 1][i] = coded && refs[i] == 1;
+  }
+  // Top down, each singly referenced node takes its pointer's transform into itself (it
+  // is stored as its parent sees it), so run pointers carry no transform. Its children's
+  // transforms compose with it, reduced again modulo their stabilisers.
+  std::vector<uint8_t> brick_t(bricks, 0);
+  for (int l = 0; l < leaf; ++l) {
+    Level& lv = dag.levels[size_t(l)];
+    for (size_t e = 0; e < lv.child.size(); ++e) {
+      const uint32_t c = lv.child[e];
+      const unsigned t = lv.tag[e];
+      if (!owned[size_t(l) + 1][c] || t == 0) continue;
+      lv.tag[e] = 0;
+      if (l + 1 == leaf) {
+        brick_t[c] = uint8_t(t);
+        continue;
+      }
+      Level& cl = dag.levels[size_t(l) + 1];
+      const Level& gl = dag.levels[size_t(l) + 2];
+      struct Kid {
+        unsigned slot;
+        uint32_t child;
+        uint8_t tag;
+      };
+      std::vector<Kid> kids;
+      uint32_t k = cl.first[c];
+      for (unsigned slot = 0; slot < 8; ++slot) {
+        if (!(cl.mask[c] >> slot & 1u)) continue;
+        const uint32_t g = cl.child[k];
+        kids.push_back({cube48::apply_slot(t, slot), g, uint8_t(cube48::reduce(cube48::compose(t, cl.tag[k]), gl.stabiliser[g]))});
+        ++k;
+      }
+      std::sort(kids.begin(), kids.end(), [](const Kid& a, const Kid& b) { return a.slot < b.slot; });
+      for (size_t i = 0; i < kids.size(); ++i) {
+        cl.child[cl.first[c] + i] = kids[i].child;
+        cl.tag[cl.first[c] + i] = kids[i].tag;
+      }
+      cl.mask[c] = cube48::apply8(t, cl.mask[c]);
+    }
   }
   std::vector<Pairs> pairs(size_t(std::max(leaf, 0)));
   std::vector<LevelCode> code(static_cast<size_t>(n));
@@ -171,14 +210,14 @@ Structure encode(const Dag& dag, const EncodeInput& in, bool coded) {
       if (!owned[size_t(l) + 1][lv.child[e]]) keys.push_back(uint64_t(lv.child[e]) << 6 | lv.tag[e]);
     for (uint32_t id = 0; id < lv.size(); ++id)
       for_each_run_child(l, id, [&](unsigned, bool first, uint64_t delta) {
-        if (first) run_bits += 2 + 6 + o;
+        if (first) run_bits += 2 + o;
         else deltas.push_back(delta);
       });
     pairs[size_t(l)] = pairs_of(std::move(keys));
     LevelCode& c = code[size_t(l)];
     c = choose_code(pairs[size_t(l)].ranked, lv.size(), o, coded);
     c.delta_bits = choose_delta_bits(deltas, o);
-    for (uint64_t d : deltas) run_bits += 2 + 6 + (d < uint64_t(1) << c.delta_bits ? c.delta_bits : o);
+    for (uint64_t d : deltas) run_bits += 2 + (d < uint64_t(1) << c.delta_bits ? c.delta_bits : 6 + o);
     c.bits += run_bits;
     size[size_t(l)].resize(lv.size());
     uint64_t total = 0;
@@ -190,7 +229,7 @@ Structure encode(const Dag& dag, const EncodeInput& in, bool coded) {
         if (!owned[size_t(l) + 1][lv.child[e]]) bits += field_bits(c, class_of(c, pairs[size_t(l)].rank_of(uint64_t(lv.child[e]) << 6 | lv.tag[e])));
       }
       for_each_run_child(l, id, [&](unsigned, bool first, uint64_t delta) {
-        bits += 6 + (!first && delta < uint64_t(1) << c.delta_bits ? c.delta_bits : o);
+        bits += first ? o : delta < uint64_t(1) << c.delta_bits ? c.delta_bits : 6 + o;
       });
       size[size_t(l)][id] = bits;
       total += bits;
@@ -277,17 +316,16 @@ Structure encode(const Dag& dag, const EncodeInput& in, bool coded) {
         if (owned[size_t(l) + 1][child]) {
           const uint64_t off = offset_of(l, child);
           cl = CUBE48PT_RUN;
-          put_bits(words, field, 6, lv.tag[e]);
           if (!run_open) {
             run_open = true;
             run_base = off;
-            put_bits(words, field + 6, c.offset_bits, off);
-            field += 6 + c.offset_bits;
+            put_bits(words, field, c.offset_bits, off);
+            field += c.offset_bits;
           } else if (off - run_base < uint64_t(1) << c.delta_bits) {
-            put_bits(words, field + 6, c.delta_bits, off - run_base);
-            field += 6 + c.delta_bits;
+            put_bits(words, field, c.delta_bits, off - run_base);
+            field += c.delta_bits;
           } else {
-            cl = CUBE48PT_DIRECT;
+            cl = CUBE48PT_DIRECT;  // too far for a delta: transform 0, offset
             put_bits(words, field + 6, c.offset_bits, off);
             field += 6 + c.offset_bits;
           }
@@ -315,7 +353,7 @@ Structure encode(const Dag& dag, const EncodeInput& in, bool coded) {
     }
   }
   for (uint32_t id = 0; id < bricks; ++id) {
-    const uint64_t b = brick_of(dag, id);
+    const uint64_t b = cube48::transform_brick(brick_t[id], brick_of(dag, id));
     const size_t w = size_t((d0[size_t(leaf)] + 64 * pos[size_t(leaf)][id]) / 32);
     words[w] = uint32_t(b);
     words[w + 1] = uint32_t(b >> 32);

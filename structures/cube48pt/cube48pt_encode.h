@@ -28,7 +28,8 @@ struct LevelCode {
 // pointer is direct.
 LevelCode choose_code(const std::vector<uint64_t>& f, uint64_t nodes, unsigned offset_bits, bool tables = true);
 // The delta width (0 .. offset_bits) that codes the later run children, whose offsets
-// lie `deltas` after their run's first, cheapest; one too far is a direct pointer.
+// lie `deltas` after their run's first, cheapest; one too far is a direct pointer
+// (6 + offset_bits bits).
 unsigned choose_delta_bits(const std::vector<uint64_t>& deltas, unsigned offset_bits);
 
 // `coded` off: no tables and no runs, every pointer direct (the tests' reference for

@@ -2,8 +2,9 @@
    by frequency: bit-packed nodes, per-level pointer tables of the most referenced
    (child, transform) pairs under 2 index widths, direct pointers exactly as wide as their
    level needs, and runs: the children referenced by their parent only are stored next to
-   each other, so that all but the first are a short delta. No decompression pass: the
-   traversal reads it as is.
+   each other, in the parent's frame (their pointer's transform applied to them by the
+   encoder), so that they need no transform and all but the first are a short delta. No
+   decompression pass: the traversal reads it as is.
 
    Why (crytek-sponza, cube48 at 2K^3, 1,682,576 bytes): headers 10%, pointers 74% (short
    16-bit 31%, long 32-bit 42%), 64-bit bricks 16%. Pointers into the bricks: 298,749 over
@@ -35,9 +36,9 @@
        class 0         a w0-bit index i: the pointer is table entry i
        class 1         a w1-bit index i: the pointer is table entry 2^w0 + i
        class 2         a direct pointer: 6-bit transform, then o-bit offset
-       class 3         the node's first class-3 child: a direct pointer (its offset is the
-                       run's base); any later one: 6-bit transform, then an r-bit delta,
-                       its offset being the base plus the delta
+       class 3         transform 0, no field for it. The node's first class-3 child: an
+                       o-bit offset, the run's base; any later one: an r-bit delta, its
+                       offset being the base plus the delta
    Table entry j at d1 + j (6 + o): a direct pointer, the same 6 + o bits.
    An offset counts bits of the child level from its d0, or bricks (64 bits) for the brick
    level. A child's geometry is its pointer's transform (cube48_group.h) applied to the
@@ -80,13 +81,13 @@ SSV_FUNC ssv_uint cube48pt_delta_bits(ssv_uint widths) { return (widths >> 10u) 
 /* Width of a class-c field under the level's packed widths (a run's first field excepted). */
 SSV_FUNC ssv_uint cube48pt_field_bits(ssv_uint widths, ssv_uint c) {
   if (c == CUBE48PT_DIRECT) return 6u + cube48pt_offset_bits(widths);
-  if (c == CUBE48PT_RUN) return 6u + cube48pt_delta_bits(widths);
+  if (c == CUBE48PT_RUN) return cube48pt_delta_bits(widths);
   return (widths >> (5u * c)) & 31u;
 }
 
 /* Bits taken by the fields of the first j children whose classes are the 2j bits of
-   `codes`, counted per class with masks instead of a loop; a run's first field is a
-   direct pointer. */
+   `codes`, counted per class with masks instead of a loop; a run's first field is an
+   offset. */
 SSV_FUNC ssv_uint cube48pt_fields_bits(ssv_uint widths, ssv_uint codes, ssv_uint j) {
   ssv_uint m = codes & ((1u << (2u * j)) - 1u);
   ssv_uint n3 = ssv_popcount(m & (m >> 1u) & 0x5555u);
@@ -135,13 +136,18 @@ SSV_FUNC ssv_uint cube48pt_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv
     if (c == 1u) i += 1u << (widths & 31u);
     p = cube48pt_table_start(buf, level) + i * (6u + o);
   }
-  tag = cube48pt_bits(buf, p, 6u);
-  ssv_uint first = c == CUBE48PT_RUN ? cube48pt_run_first(codes, j) : 8u;
-  if (first == 8u) {
-    offset = cube48pt_bits(buf, p + 6u, o);
+  if (c == CUBE48PT_RUN) {
+    tag = 0u;
+    ssv_uint first = cube48pt_run_first(codes, j);
+    if (first == 8u) {
+      offset = cube48pt_bits(buf, p, o);
+    } else {
+      ssv_uint base = cube48pt_bits(buf, head + cube48pt_fields_bits(widths, codes, first), o);
+      offset = base + cube48pt_bits(buf, p, cube48pt_delta_bits(widths));
+    }
   } else {
-    ssv_uint base = cube48pt_bits(buf, head + cube48pt_fields_bits(widths, codes, first) + 6u, o);
-    offset = base + cube48pt_bits(buf, p + 6u, cube48pt_delta_bits(widths));
+    tag = cube48pt_bits(buf, p, 6u);
+    offset = cube48pt_bits(buf, p + 6u, o);
   }
   ssv_uint child_level = level + 1u;
   ssv_uint scale = child_level + 1u == cube48pt_level_count(buf) ? 64u : 1u;

@@ -145,13 +145,13 @@ TEST(Cube48pt, DeltaWidthIsTheCheapest) {
     uint64_t best = UINT64_MAX;
     for (unsigned r = 0; r <= o; ++r) {
       uint64_t bits = 0;
-      for (uint64_t x : d) bits += x < (uint64_t(1) << r) ? r : o;
+      for (uint64_t x : d) bits += x < (uint64_t(1) << r) ? r : 6 + o;
       best = std::min(best, bits);
     }
     const unsigned r = cube48pt::choose_delta_bits(d, o);
     ASSERT_LE(r, o);
     uint64_t bits = 0;
-    for (uint64_t x : d) bits += x < (uint64_t(1) << r) ? r : o;
+    for (uint64_t x : d) bits += x < (uint64_t(1) << r) ? r : 6 + o;
     EXPECT_EQ(bits, best) << "case " << c;
   }
 }
