@@ -41,8 +41,11 @@ void validate(const Structure& s) {
       break;
     }
     const uint64_t w0 = widths & 31u, w1 = widths >> 5 & 31u, r = cube48pt_delta_bits(widths), o = cube48pt_offset_bits(widths);
-    if (widths >> 22 || o < 1 || o > 32 || r > o || w0 > w1 || w1 >= 6 + o) bad("bad pointer widths at level " + std::to_string(l));
-    if (entries > (uint64_t(1) << w0) + (uint64_t(1) << w1)) bad("table of level " + std::to_string(l) + " overflows its classes");
+    const bool runs = cube48pt_has_runs(widths);
+    if (widths >> 23 || o < 1 || o > 32 || w0 > w1 || w1 >= 6 + o || (runs ? r > o : r > 31 || r < w1 || r >= 6 + o))
+      bad("bad pointer widths at level " + std::to_string(l));
+    if (entries > (uint64_t(1) << w0) + (uint64_t(1) << w1) + (runs ? 0 : uint64_t(1) << r))
+      bad("table of level " + std::to_string(l) + " overflows its classes");
     entry[size_t(l)] = 6 + o;
     expect = d1[size_t(l)] + entries * entry[size_t(l)];
     if (expect > end) bad("table of level " + std::to_string(l) + " runs past the buffer");
@@ -79,14 +82,16 @@ void validate(const Structure& s) {
       const ssv_uint widths = cube48pt_widths(b, ssv_uint(l));
       const uint64_t head = node + 8 + 2 * uint64_t(std::popcount(mask));
       uint64_t p = head + cube48pt_fields_bits(widths, codes, j - 1);
-      if (c < CUBE48PT_DIRECT) {
+      const bool run = c == CUBE48PT_RUN && cube48pt_has_runs(widths);
+      if (c != CUBE48PT_DIRECT && !run) {
         uint64_t i = cube48pt_bits(b, ssv_uint(p), cube48pt_field_bits(widths, c));
-        if (c == 1) i += uint64_t(1) << (widths & 31u);
+        if (c > 0) i += uint64_t(1) << (widths & 31u);
+        if (c > 1) i += uint64_t(1) << (widths >> 5 & 31u);
         if (i >= entries) bad("table index " + std::to_string(i) + " past the table" + at);
         p = d1[size_t(l)] + i * entry[size_t(l)];
       }
       uint64_t offset = 0;
-      if (c == CUBE48PT_RUN) {
+      if (run) {
         const ssv_uint first = cube48pt_run_first(codes, j - 1);
         const ssv_uint o = cube48pt_offset_bits(widths);
         offset = first == 8u ? cube48pt_bits(b, ssv_uint(p), o)

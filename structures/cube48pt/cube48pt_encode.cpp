@@ -64,12 +64,20 @@ Pairs pairs_of(std::vector<uint64_t> keys) {
   return p;
 }
 
-// The class of table position r under `code` (a direct pointer past the table).
+// The class of table position r under `code` (a direct pointer past the table; the
+// third table class is code 3).
 unsigned class_of(const LevelCode& code, uint64_t r) {
   if (r >= code.entries) return CUBE48PT_DIRECT;
-  return r < uint64_t(1) << code.w[0] ? 0u : 1u;
+  if (r < uint64_t(1) << code.w[0]) return 0;
+  return r < (uint64_t(1) << code.w[0]) + (uint64_t(1) << code.w[1]) ? 1u : 3u;
 }
-unsigned field_bits(const LevelCode& code, unsigned c) { return c == CUBE48PT_DIRECT ? 6 + code.offset_bits : code.w[c]; }
+unsigned table_class(unsigned cl) { return cl == 3 ? 2 : cl; }
+uint64_t class_base(const LevelCode& code, unsigned cl) {
+  uint64_t b = 0;
+  for (unsigned i = 0; i < table_class(cl); ++i) b += uint64_t(1) << code.w[i];
+  return b;
+}
+unsigned field_bits(const LevelCode& code, unsigned c) { return c == CUBE48PT_DIRECT ? 6 + code.offset_bits : code.w[table_class(c)]; }
 
 // LSB-first bit writer into zeroed words.
 void put_bits(std::vector<uint32_t>& words, uint64_t pos, unsigned w, uint64_t v) {
@@ -84,23 +92,25 @@ void put_bits(std::vector<uint32_t>& words, uint64_t pos, unsigned w, uint64_t v
 
 }  // namespace
 
-LevelCode choose_code(const std::vector<uint64_t>& f, uint64_t nodes, unsigned offset_bits, bool tables) {
+LevelCode choose_code(const std::vector<uint64_t>& f, uint64_t nodes, unsigned offset_bits, unsigned classes, bool tables) {
   const uint64_t D = 6 + offset_bits;
   std::vector<uint64_t> F(f.size() + 1, 0);
   for (size_t i = 0; i < f.size(); ++i) F[i + 1] = F[i] + f[i];
   const uint64_t K = F.back(), N = f.size();
   LevelCode best;
   best.offset_bits = offset_bits;
+  best.runs = classes == 2;
   best.bits = 8 * nodes + 2 * K + K * D;
   if (!tables || N == 0) return best;
   // An entry costs D bits once and saves D - w bits per reference, so the classes take
   // pairs, most referenced first, while that pays; a class not filled ends the table.
   const unsigned maxw = unsigned(std::min<uint64_t>(D - 1, std::bit_width(N)));
   for (unsigned w0 = 0; w0 <= maxw; ++w0)
-    for (unsigned w1 = w0; w1 <= maxw; ++w1) {
-      const unsigned w[2] = {w0, w1};
+    for (unsigned w1 = w0; w1 <= maxw; ++w1)
+      for (unsigned w2 = classes == 3 ? w1 : 0; w2 <= (classes == 3 ? maxw : 0); ++w2) {
+      const unsigned w[3] = {w0, w1, w2};
       uint64_t i = 0, cost = 0;
-      for (unsigned c = 0; c < 2; ++c) {
+      for (unsigned c = 0; c < classes; ++c) {
         const uint64_t cap = uint64_t(1) << w[c], gain = D - w[c], end = std::min(N, i + cap);
         const auto it = std::partition_point(f.begin() + ptrdiff_t(i), f.begin() + ptrdiff_t(end), [&](uint64_t x) { return x * gain > D; });
         const uint64_t m = uint64_t(it - f.begin()) - i;
@@ -109,7 +119,7 @@ LevelCode choose_code(const std::vector<uint64_t>& f, uint64_t nodes, unsigned o
         if (m < cap) break;
       }
       cost += (K - F[i]) * D + 8 * nodes + 2 * K;
-      if (cost < best.bits) best = {{w0, w1}, 0, offset_bits, i, cost};
+      if (cost < best.bits) best = {{w0, w1, w2}, 0, offset_bits, classes == 2, i, cost};
     }
   return best;
 }
@@ -185,6 +195,9 @@ Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
   size[size_t(leaf)].assign(bricks, 1);
   units[size_t(leaf)] = bricks;
   // The delta of each run child after its run's first: the units of the run before it.
+  // run_level[l]: level l codes runs (else its class 3 is a third table class).
+  std::vector<uint8_t> run_level(static_cast<size_t>(n), 1);
+  auto in_run = [&](int l, uint32_t child) { return run_level[size_t(l)] && owned[size_t(l) + 1][child]; };
   auto for_each_run_child = [&](int l, uint32_t id, auto&& fn) {
     const Level& lv = dag.levels[size_t(l)];
     const unsigned k = unsigned(std::popcount(unsigned(lv.mask[id])));
@@ -192,7 +205,7 @@ Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
     bool first = true;
     for (unsigned i = 0; i < k; ++i) {
       const uint32_t e = lv.first[id] + i, c = lv.child[e];
-      if (!owned[size_t(l) + 1][c]) continue;
+      if (!in_run(l, c)) continue;
       fn(i, first, delta);
       first = false;
       delta += size[size_t(l) + 1][c];
@@ -204,10 +217,13 @@ Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
     const uint64_t u = units[size_t(l) + 1];
     const unsigned o = u > 1 ? unsigned(std::bit_width(u - 1)) : 1u;
     if (o > 32) throw LimitError("cube48pt: level " + std::to_string(l + 1) + " is over 2^32 bits");
-    std::vector<uint64_t> keys, deltas;
+    // Runs with two table classes, or three table classes and no runs: the smaller.
+    std::vector<uint64_t> keys, all, deltas;
     uint64_t run_bits = 0;
-    for (uint32_t e = 0; e < lv.child.size(); ++e)
-      if (!owned[size_t(l) + 1][lv.child[e]]) keys.push_back(uint64_t(lv.child[e]) << 6 | lv.tag[e]);
+    for (uint32_t e = 0; e < lv.child.size(); ++e) {
+      all.push_back(uint64_t(lv.child[e]) << 6 | lv.tag[e]);
+      if (!owned[size_t(l) + 1][lv.child[e]]) keys.push_back(all.back());
+    }
     for (uint32_t id = 0; id < lv.size(); ++id)
       for_each_run_child(l, id, [&](unsigned, bool first, uint64_t delta) {
         if (first) run_bits += 2 + o;
@@ -215,10 +231,19 @@ Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
       });
     pairs[size_t(l)] = pairs_of(std::move(keys));
     LevelCode& c = code[size_t(l)];
-    c = choose_code(pairs[size_t(l)].ranked, lv.size(), o, coded);
+    c = choose_code(pairs[size_t(l)].ranked, lv.size(), o, 2, coded);
     c.delta_bits = choose_delta_bits(deltas, o);
     for (uint64_t d : deltas) run_bits += 2 + (d < uint64_t(1) << c.delta_bits ? c.delta_bits : 6 + o);
     c.bits += run_bits;
+    if (coded) {
+      Pairs p3 = pairs_of(std::move(all));
+      const LevelCode t3 = choose_code(p3.ranked, lv.size(), o, 3, coded);
+      if (t3.bits < c.bits) {
+        c = t3;
+        pairs[size_t(l)] = std::move(p3);
+        run_level[size_t(l)] = 0;
+      }
+    }
     size[size_t(l)].resize(lv.size());
     uint64_t total = 0;
     for (uint32_t id = 0; id < lv.size(); ++id) {
@@ -226,7 +251,7 @@ Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
       uint64_t bits = 8 + 2 * k;
       for (unsigned i = 0; i < k; ++i) {
         const uint32_t e = lv.first[id] + i;
-        if (!owned[size_t(l) + 1][lv.child[e]]) bits += field_bits(c, class_of(c, pairs[size_t(l)].rank_of(uint64_t(lv.child[e]) << 6 | lv.tag[e])));
+        if (!in_run(l, lv.child[e])) bits += field_bits(c, class_of(c, pairs[size_t(l)].rank_of(uint64_t(lv.child[e]) << 6 | lv.tag[e])));
       }
       for_each_run_child(l, id, [&](unsigned, bool first, uint64_t delta) {
         bits += first ? o : delta < uint64_t(1) << c.delta_bits ? c.delta_bits : 6 + o;
@@ -291,7 +316,7 @@ Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
     words[2 + 4 * size_t(l)] = uint32_t(d0[size_t(l)]);
     words[3 + 4 * size_t(l)] = uint32_t(d1[size_t(l)]);
     if (l < leaf) {
-      words[4 + 4 * size_t(l)] = cube48pt_pack_widths(c.w[0], c.w[1], c.delta_bits, c.offset_bits);
+      words[4 + 4 * size_t(l)] = cube48pt_pack_widths(c.w[0], c.w[1], c.runs ? c.delta_bits : c.w[2], c.offset_bits) | (c.runs ? 0u : CUBE48PT_TABLE3);
       words[5 + 4 * size_t(l)] = uint32_t(c.entries);
     }
   }
@@ -313,7 +338,7 @@ Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
         const uint32_t e = lv.first[id] + i, child = lv.child[e];
         unsigned cl = CUBE48PT_DIRECT;
         uint64_t r = 0;
-        if (owned[size_t(l) + 1][child]) {
+        if (in_run(l, child)) {
           const uint64_t off = offset_of(l, child);
           cl = CUBE48PT_RUN;
           if (!run_open) {
@@ -339,7 +364,7 @@ Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
           put_bits(words, field, 6, lv.tag[e]);
           put_bits(words, field + 6, c.offset_bits, offset_of(l, child));
         } else {
-          put_bits(words, field, c.w[cl], cl == 0 ? r : r - (uint64_t(1) << c.w[0]));
+          put_bits(words, field, field_bits(c, cl), r - class_base(c, cl));
         }
         field += field_bits(c, cl);
       }

@@ -15,18 +15,19 @@ inline constexpr Format kFormat = Format(8);  // the structure file's format cod
 // children are deltas of delta_bits bits, the rest are direct pointers of
 // 6 + offset_bits bits.
 struct LevelCode {
-  unsigned w[2] = {0, 0};
+  unsigned w[3] = {0, 0, 0};  // w[2]: the third table class, when not `runs`
   unsigned delta_bits = 0;
   unsigned offset_bits = 1;
+  bool runs = true;
   uint64_t entries = 0;
   uint64_t bits = 0;  // what choose_code prices: headers, the table and the pointers of f
 };
 
-// The cheapest table code of a level whose (child, transform) pairs outside runs are
-// referenced f[i] times (sorted, most first), with direct pointers of 6 + offset_bits bits
-// and `nodes` headers (8 bits each and 2 per pointer of f). With tables off, every such
-// pointer is direct.
-LevelCode choose_code(const std::vector<uint64_t>& f, uint64_t nodes, unsigned offset_bits, bool tables = true);
+// The cheapest code with 2 or 3 table classes of a level whose (child, transform) pairs
+// outside runs are referenced f[i] times (sorted, most first), with direct pointers of
+// 6 + offset_bits bits and `nodes` headers (8 bits each and 2 per pointer of f). With
+// tables off, every such pointer is direct.
+LevelCode choose_code(const std::vector<uint64_t>& f, uint64_t nodes, unsigned offset_bits, unsigned classes, bool tables = true);
 // The delta width (0 .. offset_bits) that codes the later run children, whose offsets
 // lie `deltas` after their run's first, cheapest; one too far is a direct pointer
 // (6 + offset_bits bits).

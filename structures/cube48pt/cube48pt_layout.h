@@ -23,9 +23,10 @@
        d0            bit position of the level's first node
        d1            bit position of the level's pointer table (its end of nodes)
        d2            bits 0-4 w0, 5-9 w1: index widths of classes 0 and 1 of the level's
-                     pointers; bits 10-15 r: delta width of a run; bits 16-21 o: offset
-                     width of a direct pointer (r <= o)
-       d3            number of table entries (at most 2^w0 + 2^w1)
+                     pointers; bits 10-15 r: delta width of a run, or (bit 22 set) bits
+                     10-14 w2: index width of class 3; bits 16-21 o: offset width of a
+                     direct pointer (r <= o); bit 22: class 3 is a third table class
+       d3            number of table entries (at most 2^w0 + 2^w1, + 2^w2 with bit 22)
      (the brick level: d0 on a 64-bit boundary, d1 its end, d2 = d3 = 0)
      then per inner level its nodes, then its table; then the bricks; one zero word.
 
@@ -38,7 +39,10 @@
        class 2         a direct pointer: 6-bit transform, then o-bit offset
        class 3         transform 0, no field for it. The node's first class-3 child: an
                        o-bit offset, the run's base; any later one: an r-bit delta, its
-                       offset being the base plus the delta
+                       offset being the base plus the delta. With bit 22 of d2 instead:
+                       a w2-bit index i, the pointer is table entry 2^w0 + 2^w1 + i
+   (The encoder takes, per level, runs or the third table class, whichever is smaller:
+   near the bricks pointers concentrate on few pairs and runs are short.)
    Table entry j at d1 + j (6 + o): a direct pointer, the same 6 + o bits.
    An offset counts bits of the child level from its d0, or bricks (64 bits) for the brick
    level. A child's geometry is its pointer's transform (cube48_group.h) applied to the
@@ -51,6 +55,7 @@
 
 #define CUBE48PT_DIRECT 2u
 #define CUBE48PT_RUN 3u
+#define CUBE48PT_TABLE3 0x400000u
 
 /* Field packers, used by the encoder so the bits are written where this header reads them. */
 SSV_FUNC ssv_uint cube48pt_pack_widths(ssv_uint w0, ssv_uint w1, ssv_uint r, ssv_uint o) {
@@ -76,13 +81,15 @@ SSV_FUNC ssv_uint cube48pt_root(SSV_BUF buf) { return cube48pt_level_start(buf, 
 SSV_FUNC ssv_uint cube48pt_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 63u; }
 
 SSV_FUNC ssv_uint cube48pt_offset_bits(ssv_uint widths) { return (widths >> 16u) & 63u; }
+/* 1 if class 3 of the level is a run, 0 if it is the third table class. */
+SSV_FUNC ssv_uint cube48pt_has_runs(ssv_uint widths) { return (widths & CUBE48PT_TABLE3) == 0u ? 1u : 0u; }
 SSV_FUNC ssv_uint cube48pt_delta_bits(ssv_uint widths) { return (widths >> 10u) & 63u; }
 
 /* Width of a class-c field under the level's packed widths (a run's first field excepted). */
 SSV_FUNC ssv_uint cube48pt_field_bits(ssv_uint widths, ssv_uint c) {
   if (c == CUBE48PT_DIRECT) return 6u + cube48pt_offset_bits(widths);
-  if (c == CUBE48PT_RUN) return cube48pt_delta_bits(widths);
-  return (widths >> (5u * c)) & 31u;
+  if (c == CUBE48PT_RUN && cube48pt_has_runs(widths) != 0u) return cube48pt_delta_bits(widths);
+  return (widths >> (5u * (c == CUBE48PT_RUN ? 2u : c))) & 31u;
 }
 
 /* Bits taken by the fields of the first j children whose classes are the 2j bits of
@@ -94,7 +101,7 @@ SSV_FUNC ssv_uint cube48pt_fields_bits(ssv_uint widths, ssv_uint codes, ssv_uint
   ssv_uint n1 = ssv_popcount(m & ~(m >> 1u) & 0x5555u);
   ssv_uint n2 = ssv_popcount((m >> 1u) & ~m & 0x5555u);
   ssv_uint n0 = j - n1 - n2 - n3;
-  ssv_uint first = n3 > 0u ? cube48pt_offset_bits(widths) - cube48pt_delta_bits(widths) : 0u;
+  ssv_uint first = n3 > 0u && cube48pt_has_runs(widths) != 0u ? cube48pt_offset_bits(widths) - cube48pt_delta_bits(widths) : 0u;
   return n0 * cube48pt_field_bits(widths, 0u) + n1 * cube48pt_field_bits(widths, 1u) +
          n2 * cube48pt_field_bits(widths, 2u) + n3 * cube48pt_field_bits(widths, 3u) + first;
 }
@@ -131,12 +138,14 @@ SSV_FUNC ssv_uint cube48pt_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv
   ssv_uint p = head + cube48pt_fields_bits(widths, codes, j);
   ssv_uint o = cube48pt_offset_bits(widths);
   ssv_uint offset;
-  if (c < CUBE48PT_DIRECT) {
+  ssv_uint runs = cube48pt_has_runs(widths);
+  if (c != CUBE48PT_DIRECT && (c != CUBE48PT_RUN || runs == 0u)) {
     ssv_uint i = cube48pt_bits(buf, p, cube48pt_field_bits(widths, c));
-    if (c == 1u) i += 1u << (widths & 31u);
+    if (c > 0u) i += 1u << (widths & 31u);
+    if (c > 1u) i += 1u << ((widths >> 5u) & 31u);
     p = cube48pt_table_start(buf, level) + i * (6u + o);
   }
-  if (c == CUBE48PT_RUN) {
+  if (c == CUBE48PT_RUN && runs != 0u) {
     tag = 0u;
     ssv_uint first = cube48pt_run_first(codes, j);
     if (first == 8u) {

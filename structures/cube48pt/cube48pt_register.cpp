@@ -29,7 +29,7 @@ const FormatEntry& register_cube48pt() {
   static const FormatEntry e{
       .id = cube48pt::kFormat,
       .name = "cube48pt",
-      .description = "cube48's DAG (48 cube symmetries, exact); bit-packed nodes, per-level tables of the most referenced (child, transform) pairs under 2 index widths, runs of singly referenced children as deltas, direct pointers as wide as their level, 64-bit 4^3 leaves",
+      .description = "cube48's DAG (48 cube symmetries, exact); bit-packed nodes, per-level tables of the most referenced (child, transform) pairs under 2 or 3 index widths, runs of singly referenced children as deltas (per level, the smaller), direct pointers as wide as their level, 64-bit 4^3 leaves",
       .graph = SourceGraph::kPlain,
       .options = {},
       .default_leaf = LeafSize::k4,

@@ -84,7 +84,7 @@ TEST(Cube48pt, DecodesToExactlyItsVoxelsWithCube48sNodes) {
       EXPECT_EQ(decoded(b.pt), b.codes) << "L" << levels << " kind " << int(k);
       EXPECT_EQ(b.pt.info().nodes_per_level, b.cube.info().nodes_per_level);
     }
-  int runs = 0, tables = 0;
+  int runs = 0, tables = 0, third = 0;
   for (int levels : {4, 6, 7}) {
     const Built b = build(motifs(levels, 5), levels);
     EXPECT_EQ(decoded(b.pt), b.codes) << "motifs L" << levels;
@@ -92,30 +92,34 @@ TEST(Cube48pt, DecodesToExactlyItsVoxelsWithCube48sNodes) {
     for (ssv_uint l = 0; l + 2 < ssv_uint(levels); ++l) {
       runs += cube48pt_delta_bits(cube48pt_widths(buf, l)) > 0;
       tables += cube48pt_table_size(buf, l) > 0;
+      third += cube48pt_has_runs(cube48pt_widths(buf, l)) == 0;
     }
   }
-  // Both parts of the code are exercised: runs with deltas, and tables.
+  // Every part of the code is exercised: runs with deltas, tables, a third table class.
   EXPECT_GT(runs, 0);
   EXPECT_GT(tables, 0);
+  EXPECT_GT(third, 0);
 }
 
-// The encoder's code against every (w0 <= w1, entries) choice priced from the
+// The encoder's code against every (w0 <= w1 [<= w2], entries) choice priced from the
 // definition: 8 bits per node and 2 per pointer, w_c per indexed pointer, 6 + o per
 // direct pointer and per table entry.
-uint64_t brute_best(const std::vector<uint64_t>& f, uint64_t nodes, unsigned o) {
+uint64_t brute_best(const std::vector<uint64_t>& f, uint64_t nodes, unsigned o, unsigned classes) {
   const uint64_t D = 6 + o;
   uint64_t K = 0;
   for (uint64_t x : f) K += x;
   uint64_t best = 8 * nodes + 2 * K + K * D;
   for (unsigned w0 = 0; w0 < D; ++w0)
-    for (unsigned w1 = w0; w1 < D; ++w1) {
-      const uint64_t cap = (uint64_t(1) << w0) + (uint64_t(1) << w1);
-      for (uint64_t T = 0; T <= std::min<uint64_t>(cap, f.size()); ++T) {
-        uint64_t bits = 8 * nodes + 2 * K;
-        for (uint64_t i = 0; i < f.size(); ++i) bits += i >= T ? f[i] * D : f[i] * (i < (uint64_t(1) << w0) ? w0 : w1) + D;
-        best = std::min(best, bits);
+    for (unsigned w1 = w0; w1 < D; ++w1)
+      for (unsigned w2 = w1; w2 < (classes == 3 ? D : w1 + 1); ++w2) {
+        const uint64_t c0 = uint64_t(1) << w0, c1 = c0 + (uint64_t(1) << w1);
+        const uint64_t cap = classes == 3 ? c1 + (uint64_t(1) << w2) : c1;
+        for (uint64_t T = 0; T <= std::min<uint64_t>(cap, f.size()); ++T) {
+          uint64_t bits = 8 * nodes + 2 * K;
+          for (uint64_t i = 0; i < f.size(); ++i) bits += i >= T ? f[i] * D : f[i] * (i < c0 ? w0 : i < c1 ? w1 : w2) + D;
+          best = std::min(best, bits);
+        }
       }
-    }
   return best;
 }
 
@@ -128,12 +132,14 @@ TEST(Cube48pt, PointerCodeIsTheCheapest) {
     std::sort(f.rbegin(), f.rend());
     const unsigned o = 1 + unsigned(rng.below(5));
     const uint64_t nodes = 1 + rng.below(20);
-    const cube48pt::LevelCode code = cube48pt::choose_code(f, nodes, o);
-    EXPECT_EQ(code.bits, brute_best(f, nodes, o)) << "case " << c;
-    EXPECT_LE(code.bits, cube48pt::choose_code(f, nodes, o, false).bits);
-    if (code.entries) ++used_tables;
+    for (unsigned classes : {2u, 3u}) {
+      const cube48pt::LevelCode code = cube48pt::choose_code(f, nodes, o, classes);
+      EXPECT_EQ(code.bits, brute_best(f, nodes, o, classes)) << "case " << c << " classes " << classes;
+      EXPECT_LE(code.bits, cube48pt::choose_code(f, nodes, o, classes, false).bits);
+      if (code.entries) ++used_tables;
+    }
   }
-  EXPECT_GT(used_tables, 10);
+  EXPECT_GT(used_tables, 20);
 }
 
 TEST(Cube48pt, DeltaWidthIsTheCheapest) {
@@ -190,7 +196,7 @@ TEST(Cube48pt, CorruptionIsAFormatError) {
   int tabled = 0;
   for (size_t l = 0; l + 1 < n; ++l) {
     const uint32_t widths = w[4 + 4 * l], entries = w[5 + 4 * l];
-    EXPECT_THROW(validate_structure(with(s, 4 + 4 * l, widths | 1u << 22)), FormatError);
+    EXPECT_THROW(validate_structure(with(s, 4 + 4 * l, widths | 1u << 23)), FormatError);
     EXPECT_THROW(validate_structure(with(s, 4 + 4 * l, (widths & ~(63u << 16)) | 40u << 16)), FormatError);
     EXPECT_THROW(validate_structure(with(s, 2 + 4 * l, w[2 + 4 * l] + 1)), FormatError);
     if (entries) {
