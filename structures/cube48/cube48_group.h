@@ -70,6 +70,7 @@ constexpr uint8_t apply8(unsigned t, uint8_t mask) {
 // pointers (t1, c) and (t2, c) give the same geometry iff their reductions modulo c's
 // stabiliser are equal.
 constexpr unsigned reduce(unsigned t, uint64_t subgroup) {
+  if (subgroup == 1) return t;  // the trivial stabiliser, most nodes': nothing to reduce
   unsigned best = t;
   for (unsigned h = 0; h < kCount; ++h)
     if ((subgroup >> h & 1u) && compose(t, h) < best) best = compose(t, h);

@@ -44,9 +44,15 @@ Dag reduce(const PlainDag& plain) {
       const uint8_t m = pl.mask(n);
       const auto kids = pl.children(n);
       uint64_t at_best = 0;  // the transforms that give the smallest key
+      // A key starts with the transformed mask, so only the transforms that give the
+      // smallest mask can give the smallest key: the others are not built.
+      uint8_t min_mask = 0xFF;
+      for (unsigned g = 0; g < kCount; ++g) min_mask = std::min(min_mask, apply8(g, m));
+      bool first = true;
       for (unsigned g = 0; g < kCount; ++g) {
-        key.clear();
         const uint8_t gm = apply8(g, m);
+        if (gm != min_mask) continue;
+        key.clear();
         key.push_back(char32_t(gm));
         if (!leaf) {
           const unsigned ginv = inverse(g);
@@ -60,7 +66,8 @@ Dag reduce(const PlainDag& plain) {
             key.push_back(char32_t(reduce(compose(g, c.tag), stab)));
           }
         }
-        if (g == 0 || key < best) {
+        if (first || key < best) {
+          first = false;
           best = key;
           at_best = uint64_t(1) << g;
         } else if (key == best) {
