@@ -1,19 +1,23 @@
 /* CUBE48PT layout: the 48-symmetry DAG of cube48 (cube48_reduce.h) with its pointers coded
    by frequency: bit-packed nodes, per-level pointer tables of the most referenced
-   (child, transform) pairs under 2 index widths, direct pointers exactly as wide as their
+   (child, transform) pairs under 2 or 3 index widths, direct pointers exactly as wide as their
    level needs, and runs: the children referenced by their parent only are stored next to
    each other, in the parent's frame (their pointer's transform applied to them by the
    encoder), so that they need no transform and all but the first are a short delta. No
    decompression pass: the traversal reads it as is.
 
-   Why (crytek-sponza, cube48 at 2K^3, 1,682,576 bytes): headers 10%, pointers 74% (short
-   16-bit 31%, long 32-bit 42%), 64-bit bricks 16%. Pointers into the bricks: 298,749 over
-   71,939 (child, transform) pairs; the top 255 pairs take 37% of them, the top 4,095 65%.
-   Higher up pairs are mostly referenced once (L7: 91% of 67,679 pairs; 48% of its
-   101,678 pointers go to nodes that only they reference, 32% are such a node's second to
-   eighth sibling), which tables cannot help and runs can. Bricks have 6.2 of 8 children
-   non-empty, so masked bricks would save less than their longer pointers cost: bricks
-   stay 64-bit and are addressed by index.
+   Why (crytek-sponza at 2K^3, measured on the files): SSVDAG's 1,709,230 bytes are 10%
+   headers, 38% short and 32% long pointers, 21% bricks; cube48's 1,682,576 bytes 10%
+   headers, 74% pointers (short 16-bit 31%, long 32-bit 42%), 16% bricks. Pointers into
+   the bricks: 298,749 over 71,939 (child, transform) pairs; the top 255 pairs take 37%
+   of them, the top 4,095 65%. Higher up pairs are mostly referenced once (L7: 91% of
+   67,679 pairs; 48% of its 101,678 pointers go to nodes that only they reference, 32%
+   are such a node's second to eighth sibling), which tables cannot help and runs can.
+   Bricks have 6.2 of 8 children non-empty, so masked bricks would save less than their
+   longer pointers cost: bricks stay 64-bit and are addressed by index. After the
+   reframing of singly referenced nodes, only 27% of the remaining direct pointers and
+   table entries into the bricks would have the identity transform even with each shared
+   brick stored in its most referenced frame, so transforms stay 6 bits.
 
    Buffer of 32-bit words; positions are bit indices from the buffer start (bit b is bit
    b % 32 of word b / 32), so a buffer holds at most 2^32 bits:
