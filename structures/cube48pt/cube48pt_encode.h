@@ -1,0 +1,44 @@
+#pragma once
+// The CUBE48PT structure (cube48pt_layout.h): encoder, validation and brick cursor.
+#include <memory>
+
+#include "structures/brick_cursor.h"
+#include "structures/cube48/cube48_reduce.h"
+#include "structures/encode.h"
+
+namespace ssv::cube48pt {
+
+inline constexpr Format kFormat = Format(8);  // the structure file's format code
+
+// The code of one level's pointers, as chosen by the encoder: classes 0 and 1 index the
+// first `entries` table entries (class c holds at most 2^w[c] of them), a run's later
+// children are deltas of delta_bits bits, the rest are direct pointers of
+// 6 + offset_bits bits.
+struct LevelCode {
+  unsigned w[3] = {0, 0, 0};  // w[2]: the third table class, when not `runs`
+  unsigned delta_bits = 0;
+  unsigned offset_bits = 1;
+  bool runs = true;
+  uint64_t entries = 0;
+  uint64_t bits = 0;  // what choose_code prices: headers, the table and the pointers of f
+};
+
+// The cheapest code with 2 or 3 table classes of a level whose (child, transform) pairs
+// outside runs are referenced f[i] times (sorted, most first), with direct pointers of
+// 6 + offset_bits bits and `nodes` headers (8 bits each and 2 per pointer of f). With
+// tables off, every such pointer is direct.
+LevelCode choose_code(const std::vector<uint64_t>& f, uint64_t nodes, unsigned offset_bits, unsigned classes, bool tables = true);
+// The delta width (0 .. offset_bits) that codes the later run children, whose offsets
+// lie `deltas` after their run's first, cheapest; one too far is a direct pointer
+// (6 + offset_bits bits).
+unsigned choose_delta_bits(const std::vector<uint64_t>& deltas, unsigned offset_bits);
+
+// `coded` off: no tables and no runs, every pointer direct (the tests' reference for
+// what the frequency code saves).
+Structure encode(const cube48::Dag& dag, const EncodeInput& in, bool coded = true);
+// Throws FormatError unless the descriptors, every reachable pointer, table index and
+// transform are in range and the node counts per level are the recorded ones.
+void validate(const Structure& s);
+std::unique_ptr<BrickCursor> open_cursor(const Structure& s);
+
+}  // namespace ssv::cube48pt
