@@ -57,8 +57,10 @@ SSV_TFUNC int ssv_cell_at(float o, float d, float inv, float t, int lo, int hi) 
    time, found by the same plane-time predicate the walk keeps at every step (cell c on
    an axis is the largest with tplane(c) <= t), so from its first exit on it takes the
    same steps, with the same times, as the walk from the grid entry: the hit, its time
-   and its axis are the same, bit for bit; only the iterations are fewer. tstart must be
-   below the entry time of the voxel hit (the beam pass keeps a margin of two voxels). */
+   and its axis are the same, bit for bit; only the iterations are fewer. tstart must not
+   be past the voxel hit (the beam pass keeps a margin of two voxels); where its rounding
+   puts the start inside that voxel, whose entry face the walk did not see, the walk
+   starts again from the grid entry. */
 SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tstart) {
   SsvHit h;
   h.hit = 0u;
@@ -120,7 +122,13 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
   }
   float tlimit = ray.tmax - tin;
   float t = 0.0;
+  int cell0[3];
+  cell0[0] = cell[0];
+  cell0[1] = cell[1];
+  cell0[2] = cell[2];
+  bool late = false;
   if (tstart > tin) {
+    late = true;
     SSV_PRECISE float t0 = tstart - tin;
     if (!(t0 <= tlimit)) return h;
     for (int a = 0; a < 3; ++a) {
@@ -165,6 +173,7 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
     uint uy = uint(cell[1]) << sh;
     uint uz = uint(cell[2]) << sh;
     int size = 0;
+    bool restart = false;
     while (size == 0) {
       if (depth == leaf) {
         if (node[depth] != leaf_node) {
@@ -178,7 +187,24 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
                  (uint((cell[0] >> 1) & 1) << 3u) | (uint((cell[1] >> 1) & 1) << 4u) | (uint((cell[2] >> 1) & 1) << 5u);
         uint k = FMT_SLOT(st, v >> 3u);
         uint sv = (k << 3u) | FMT_SLOT(st, v & 7u);
-        if ((((sv < 32u ? lo : hi) >> (sv & 31u)) & 1u) != 0u) {
+        if ((((sv < 32u ? lo : hi) >> (sv & 31u)) & 1u) != 0u && late && h.iterations == 1u) {
+          /* The start is already inside the voxel hit (a start time rounded onto or past
+             its entry): the time and face of that entry are the walk's from the grid
+             entry, so it starts again from there. */
+          late = false;
+          cell[0] = cell0[0];
+          cell[1] = cell0[1];
+          cell[2] = cell0[2];
+          t = 0.0;
+          depth = 0;
+          axis = entry;
+          h.x = 0u;
+          h.y = 0u;
+          h.z = 0u;
+          leaf_node = 0xFFFFFFFFu;
+          restart = true;
+          size = 1;  /* leaves the descent; the exit step is skipped below */
+        } else if ((((sv < 32u ? lo : hi) >> (sv & 31u)) & 1u) != 0u) {
           h.hit = 1u;
           h.t = tin + t;
           h.axis = uint(axis);
@@ -206,6 +232,7 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
         }
       }
     }
+    if (restart) continue;
     /* Leave the empty cube: the earliest of its three exit planes; cells on the other
        axes advance to where the ray is at that time. The entry face is that of the
        highest axis crossing at that time, as in a flat DDA. */

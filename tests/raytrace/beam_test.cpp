@@ -68,7 +68,8 @@ SsvRay random_ray(test::SplitMix& rng, float n) {
 void expect_same_hit(const SsvHit& a, const SsvHit& b, const std::string& what) {
   ASSERT_EQ(a.hit, b.hit) << what;
   ASSERT_EQ(b.bound_reached, 0u) << what;
-  ASSERT_LE(b.iterations, a.iterations) << what;
+  // A start rounded into the voxel hit costs one iteration, then walks from the entry.
+  ASSERT_LE(b.iterations, a.iterations + 1) << what;
   if (!a.hit) return;
   ASSERT_EQ(a.x, b.x) << what;
   ASSERT_EQ(a.y, b.y) << what;
@@ -98,7 +99,12 @@ TEST(TraceFrom, AnyStartBeforeTheHitGivesTheSameHit) {
         const auto from = trace_rays(s, rays, 1, start);
         for (size_t i = 0; i < rays.size(); ++i)
           expect_same_hit(base[i], from[i], std::string(format_name(s.info().format)) + " ray " + std::to_string(i) +
-                                                " start " + std::to_string(start[i]));
+                                                " round " + std::to_string(round) + " start " + std::to_string(start[i]) +
+                                                " hit t " + std::to_string(base[i].t) + " iterations " +
+                                                std::to_string(base[i].iterations) + "/" + std::to_string(from[i].iterations) +
+                                                " o " + std::to_string(rays[i].ox) + "," + std::to_string(rays[i].oy) + "," +
+                                                std::to_string(rays[i].oz) + " d " + std::to_string(rays[i].dx) + "," +
+                                                std::to_string(rays[i].dy) + "," + std::to_string(rays[i].dz));
       }
     }
   }
