@@ -444,6 +444,15 @@ def paper_cells(vs, cell_sets, paper, paper_scene):
     return tables
 
 
+def paper_resolution(h):
+    """The paper headline's resolution in voxels per axis ("64K" -> 65536), or None."""
+    r = str(h.get("resolution", "64K"))
+    try:
+        return int(r[:-1]) * 1024 if r.upper().endswith("K") else int(r)
+    except ValueError:
+        return None
+
+
 def headline(vs, cell_sets, paper):
     h = paper.headline or {}
     rows, used = [], []
@@ -458,7 +467,12 @@ def headline(vs, cell_sets, paper):
         scenes = {sc for d in q.values() for sc in d}
         top = max(q)
         common = [res for res in q if set(q[res]) == scenes]
-        pick_res = [top] + ([max(common)] if common and max(common) != top else [])
+        # The largest resolution, the paper's (its headline's, 64K^3), and the largest
+        # every scene reaches, each once.
+        pick_res = []
+        for res in [top, paper_resolution(h)] + ([max(common)] if common else []):
+            if res in q and res not in pick_res:
+                pick_res.append(res)
         for res in pick_res:
             row = OrderedDict(variant=v.short, resolution=res_label(res), resolution_voxels=res,
                               scenes=len(q[res]), scene_names=sorted(q[res]), _runs=[])
@@ -482,8 +496,8 @@ def headline(vs, cell_sets, paper):
             Col("ussvdag_pct", "ours", "fixed", dec=1, group="USSVDAG % of SVDAG"),
             Col("paper_ussvdag_pct", f"paper @{pres}^3", "fixed", dec=1, group="USSVDAG % of SVDAG")]
     notes = ["Ours: the mean over our scenes of (structure bytes / SVDAG bytes), both of the same matching and leaf "
-             "accounting, at the largest resolution present (and at the largest one every scene reaches, where "
-             "that is lower). The paper's: its stated averages over its six scenes at "
+             "accounting, at the largest resolution present, at the paper's, and at the largest one every "
+             "scene reaches, each where present. The paper's: its stated averages over its six scenes at "
              f"{pres}^3 ({h.get('source', 'paper text')})."]
     return Table("headline", "Headline: memory relative to SVDAG, averaged over the scenes", cols, rows, notes, used,
                  caption="SSVDAG and USSVDAG memory as a percentage of SVDAG's, averaged over the scenes")
