@@ -431,14 +431,16 @@ class Report:
         rows, out = [], []
 
         def key(k):
-            return (k[0], k[1] or 0, k[2] in COMPACT, k[2] in SYMMETRIC, k[3] or "", str(k[5]), k[4] or "", k[6] or 0)
+            return (k[0], k[1] or 0, k[2] in COMPACT, k[2] in SYMMETRIC, k[3] or "", str(k[5]), k[4] or "", k[6] or 0,
+                    k[7] != "centred")
         for k in sorted(variants, key=key):
             r = variants[k]
             b = base.get((r.scene, r.res, "svdag"))
             row = OrderedDict(scene=r.scene, resolution=r.res, structure=r.structure,
                               layout="compact" if r.structure in COMPACT else "svdag",
                               symmetry=r.structure in SYMMETRIC, matching=r.matching, ordering=r.ordering,
-                              pointer_compaction=r.compaction, leaf_size=r.leaf, nodes=r.nodes, bytes=r.bytes,
+                              pointer_compaction=r.compaction, leaf_size=r.leaf, placement=r.placement,
+                              nodes=r.nodes, bytes=r.bytes,
                               bits_per_voxel=r.bpv,
                               bytes_over_svdag=ratio(r.bytes, b.bytes) if b else None,
                               nodes_over_svdag=ratio(r.nodes, b.nodes) if b else None)
@@ -447,7 +449,8 @@ class Report:
             # The ablation axes describe the paper's five; a structure past them (cube48, ...)
             # has its own scheme, named in `ssvdag formats`: its axis cells stay empty.
             known = r.structure in PAPER_NAME
-            rows.append([r.scene, res_label(r.res), PAPER_NAME.get(r.structure, r.structure),
+            name = PAPER_NAME.get(r.structure, r.structure) + ("" if r.placement == "centred" else f" ({r.placement} root)")
+            rows.append([r.scene, res_label(r.res), name,
                          row["layout"] if known else "-", ("on" if row["symmetry"] else "off") if known else "-",
                          r.matching if known else "-", onoff[r.compaction], r.ordering or "-",
                          f"{r.leaf}^3" if r.leaf else "-", fint(r.nodes), fint(r.bytes), N(r.bpv), ffix(row["bytes_over_svdag"], 3),
@@ -465,8 +468,8 @@ class Report:
         """One factor at a time, the others at their defaults."""
         mode = {"leaves": "paper"}
 
-        def v(scene, res, s, matching=None, ordering=None, compaction=None, leaf=None):
-            if leaf is None:
+        def v(scene, res, s, matching=None, ordering=None, compaction=None, leaf=None, placement="centred"):
+            if leaf is None and s in LEAF_PAPER:  # a structure past the paper's five has no leaf option
                 leaf = LEAF_PAPER[s] if mode["leaves"] == "paper" else LEAF_ABSENT
             if s in SYMMETRIC:
                 matching = matching or "exact"
@@ -477,7 +480,7 @@ class Report:
                 compaction = True if compaction is None else compaction
             else:
                 ordering = compaction = None
-            return variants.get((scene, res, s, matching, ordering, compaction, leaf))
+            return variants.get((scene, res, s, matching, ordering, compaction, leaf, placement))
 
         specs = [
             ("symmetry, SVDAG layout: USSVDAG / SVDAG bytes", lambda a, b: v(a, b, "ussvdag"), lambda a, b: v(a, b, "svdag"), "bytes"),
@@ -507,7 +510,9 @@ class Report:
              lambda a, b: v(a, b, "ssvdag"), "bytes"),
             ("ordering: ESVDAG refs-per-word / refs bytes", lambda a, b: v(a, b, "esvdag", ordering="refs-per-word"),
              lambda a, b: v(a, b, "esvdag"), "bytes"),
-        ]
+        ] + [(f"root placement: {PAPER_NAME.get(s, s)} low-corner / centred bytes",
+              lambda a, b, s=s: v(a, b, s, placement="low-corner"), lambda a, b, s=s: v(a, b, s), "bytes")
+             for s in sorted({k[2] for k in variants if k[7] != "centred"}, key=sort_struct)]
         keys = sorted({(k[0], k[1]) for k in variants}, key=lambda k: (k[0], k[1] or 0))
         present = []
         for name, num_f, den_f, field in specs:

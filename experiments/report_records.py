@@ -251,6 +251,10 @@ class Run:
             self.ordering = None
             self.compaction = None
         self.leaf = self.leaf_size(rec, cfg, st) if self.structure in LEAF_PAPER else None
+        # The root cube's placement on the bounding box (the config names it only when it
+        # is not the default, centred).
+        p = cfg.get("placement")
+        self.placement = p if isinstance(p, str) else "centred"
         b = rec.get("build") if isinstance(rec.get("build"), dict) else {}
         t = b.get("timings_s") if isinstance(b.get("timings_s"), dict) else {}
         self.timings = {k: num(v) for k, v in t.items() if num(v) is not None}
@@ -290,7 +294,7 @@ class Run:
     # How far the options are from the defaults (exact matching, refs ordering, compaction on,
     # the paper's leaf size).
     def deviation(self):
-        d = 0 if self.paper_leaves() else 1
+        d = (0 if self.paper_leaves() else 1) + (self.placement != "centred")
         if self.structure in SYMMETRIC and self.matching != "exact":
             d += 1
         if self.structure in COMPACT:
@@ -298,7 +302,7 @@ class Run:
         return d
 
     def options_key(self):
-        return (self.matching, self.ordering, self.compaction, self.leaf)
+        return (self.matching, self.ordering, self.compaction, self.leaf, self.placement)
 
     def label(self):
         s = self.structure or "?"
@@ -312,6 +316,8 @@ class Run:
                 extra.append("no compaction")
         if not self.paper_leaves():
             extra.append(f"{self.leaf}^3 leaves")
+        if self.placement != "centred":
+            extra.append(f"{self.placement} root")
         return s + (f" ({', '.join(extra)})" if extra else "")
 
     def camera(self):

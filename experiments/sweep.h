@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/grid.h"
 #include "structures/structure.h"
 
 namespace ssv {
@@ -34,6 +35,7 @@ struct RunSpec {
   LeafSize leaf = LeafSize::k4;      // DAG formats (resolved: the paper default or an ablation)
   std::optional<TraceSpec> trace;
   bool reference_storage = false;    // also measure OpenVDB / zstd-SVO storage of the voxels
+  RootPlacement placement = RootPlacement::kCentred;  // where the root cube sits on the bounding box
 
   nlohmann::json config_json() const;
   std::string run_id() const;
@@ -91,7 +93,16 @@ struct SweepSummary {
 
 SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt);
 
-// Shards: a shard takes whole (scene, levels) groups, so no voxelization is repeated across
+// The runs that share one voxelization: same scene, resolution and root placement.
+struct GroupKey {
+  std::string scene;
+  int levels = 0;
+  RootPlacement placement = RootPlacement::kCentred;
+  auto operator<=>(const GroupKey&) const = default;
+};
+inline GroupKey group_key(const RunSpec& r) { return {r.scene, r.levels, r.placement}; }
+
+// Shards: a shard takes whole (scene, levels, placement) groups, so no voxelization is repeated across
 // shards and no two shards write one cache folder. Groups are balanced by estimated cost
 // (4^levels x the reductions the group needs: one per matching of its symmetric runs, one
 // for the plain graph), greedy longest-processing-time first: the costliest group goes to

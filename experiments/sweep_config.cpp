@@ -34,6 +34,8 @@ nlohmann::json RunSpec::config_json() const {
   // Only for 2^3 leaves: runs with 4^3 bricks (what every run was before the option)
   // keep their ids. The record's structure.leaf_size always says which ran.
   if (format != Format::kSvo && leaf == LeafSize::k2) j["leaf_size"] = 2;
+  // Only when not centred, for the same reason.
+  if (placement != RootPlacement::kCentred) j["placement"] = placement_name(placement);
   return j;
 }
 
@@ -131,6 +133,10 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
     formats.push_back(*f);
   }
   const nlohmann::json axes = j.value("axes", nlohmann::json::object());
+  if (!axes.is_object()) throw UsageError(origin + ": 'axes' must be an object");
+  static const std::set<std::string> known_axes = {"matching", "ordering", "pointer_compaction", "leaf_size", "symmetry", "placement"};
+  for (auto& [k, v] : axes.items())
+    if (!known_axes.count(k)) throw UsageError(origin + ": unknown axis '" + k + "'");
   std::vector<Matching> matchings;
   for (const auto& m : list_of<std::string>(axes, "matching", {"exact"}, origin + " axes")) {
     const auto p = parse_reflective_matching(m);
@@ -166,6 +172,12 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
     leaf_axis.push_back(std::nullopt);
   }
   const auto symmetry = list_of<bool>(axes, "symmetry", {false, true}, origin + " axes");
+  std::vector<RootPlacement> placements;
+  for (const auto& n : list_of<std::string>(axes, "placement", {"centred"}, origin + " axes")) {
+    const auto p = parse_placement(n);
+    if (!p) throw UsageError(origin + ": unknown placement '" + n + "' (centred or low-corner)");
+    if (std::find(placements.begin(), placements.end(), *p) == placements.end()) placements.push_back(*p);
+  }
   const bool sym_on = std::count(symmetry.begin(), symmetry.end(), true) > 0;
   const bool sym_off = std::count(symmetry.begin(), symmetry.end(), false) > 0;
 
@@ -220,6 +232,7 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
 
   for (const auto& scene : datasets)
     for (int l : levels)
+      for (RootPlacement place : placements)
       for (Format f : formats) {
         // The symmetry axis: structures over the reflective graph are its "on" side, the
         // other merged graphs (plain) its "off" side; the SVO and the tree are on neither.
@@ -251,6 +264,7 @@ SweepConfig parse_sweep_config_fields(const nlohmann::json& j, const std::string
               r.matching = m;
               r.ordering = o;
               r.compaction = c;
+              r.placement = place;
               r.reference_storage = f == Format::kSvo && l <= ref_max_levels;  // rows beside the voxel SVO
               // Both leaf sizes are traced: what grouping the leaves costs the tracer is
               // part of that ablation (the paper's section 4.2).

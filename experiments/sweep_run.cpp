@@ -153,6 +153,7 @@ class Progress {
 
 std::string describe(const RunSpec& r) {
   std::string d = r.scene + " L" + std::to_string(r.levels) + " " + cache_name(r);
+  if (r.placement != RootPlacement::kCentred) d += std::string(" ") + placement_name(r.placement);
   if (r.trace) d += " " + r.trace->backend + ":" + r.trace->camera;
   return d;
 }
@@ -194,7 +195,8 @@ void put_stage_times(nlohmann::json& meta, const std::vector<StageTimes>& wall, 
 // so a later sweep asking for new options of the same scene skips reading and voxelizing.
 // The whole group build is repeated (Repeats): the first build writes the structures, every
 // later one must reproduce each structure's content hash.
-void build_group(Scene& sc, const std::string& spec, int levels, const std::vector<RunSpec>& need, const fs::path& dir,
+void build_group(Scene& sc, const std::string& spec, int levels, RootPlacement placement, const std::vector<RunSpec>& need,
+                 const fs::path& dir,
                  const fs::path& data_root, int threads, bool cache_voxels, bool force, const Repeats& repeats) {
   fs::create_directories(dir);
   const bool group_rss = reset_peak_rss();
@@ -268,7 +270,7 @@ void build_group(Scene& sc, const std::string& spec, int levels, const std::vect
       c_read = cpu_seconds() - c0;
       std::array<double, 3> lo, hi;
       sc.soup->bounds(lo, hi);
-      grid = grid_for_bounds(lo, hi, levels);
+      grid = grid_for_bounds(lo, hi, levels, placement);
       voxelize(*sc.soup, grid, threads, consume);
     }
     double t_vox = since(t0) - t_read - t_hash, c_vox = cpu_seconds() - c0 - c_read - c_hash;
@@ -496,11 +498,11 @@ double group_cost(const std::vector<RunSpec>& group) {
 
 std::vector<size_t> shard_runs(const SweepConfig& cfg, int index, int count) {
   if (count < 1 || index < 0 || index >= count) throw UsageError("--shard i/n needs 0 <= i < n");
-  // (scene, levels) groups in config order.
+  // (scene, levels, placement) groups in config order.
   std::vector<std::vector<size_t>> groups;
-  std::map<std::pair<std::string, int>, size_t> slot;
+  std::map<GroupKey, size_t> slot;
   for (size_t i = 0; i < cfg.runs.size(); ++i) {
-    const auto k = std::make_pair(cfg.runs[i].scene, cfg.runs[i].levels);
+    const GroupKey k = group_key(cfg.runs[i]);
     auto [it, fresh] = slot.emplace(k, groups.size());
     if (fresh) groups.emplace_back();
     groups[it->second].push_back(i);
@@ -563,23 +565,24 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
   const nlohmann::json machine = to_json(machine_info());
   Progress progress(opt.progress, todo.size());
   size_t n_done = 0;
-  // Group by (scene, levels), keeping the config order inside each group.
-  std::vector<std::pair<std::string, int>> order;
-  std::map<std::pair<std::string, int>, std::vector<RunSpec>> groups;
+  // Group by (scene, levels, placement), keeping the config order inside each group.
+  std::vector<GroupKey> order;
+  std::map<GroupKey, std::vector<RunSpec>> groups;
   for (const RunSpec& r : todo) {
-    const auto k = std::make_pair(r.scene, r.levels);
+    const GroupKey k = group_key(r);
     if (!groups.count(k)) order.push_back(k);
     groups[k].push_back(r);
   }
   for (const auto& k : order) {
     const auto& runs = groups[k];
-    Scene sc = open_scene(k.first, opt.data_root);
+    Scene sc = open_scene(k.scene, opt.data_root);
     // The code part of the key hashes each stage's sources (experiments/code_version.h):
     // structures and voxels cached by other code are never reused.
     // std::string("L"), not "L" + ...: GCC 12 warns -Wrestrict on operator+(const char*, string&&)
     // (a false positive, GCC bug 105329).
-    const fs::path dir = opt.out / "cache" / (slug(k.first) + "-" + sc.key + "-" + build_code_key(build_code_versions())) /
-                         (std::string("L") + std::to_string(k.second));
+    const fs::path dir = opt.out / "cache" / (slug(k.scene) + "-" + sc.key + "-" + build_code_key(build_code_versions())) /
+                         (std::string("L") + std::to_string(k.levels) +
+                          (k.placement == RootPlacement::kCentred ? "" : std::string("-") + placement_name(k.placement)));
     std::vector<RunSpec> need;
     std::set<std::string> names;
     for (const RunSpec& r : runs) {
@@ -589,13 +592,13 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
     }
     std::set<std::string> built;
     if (!need.empty()) {
-      progress.show(n_done, "building " + k.first + " L" + std::to_string(k.second));
-      build_group(sc, k.first, k.second, need, dir, opt.data_root, threads, k.second <= cfg.voxel_cache_max_levels, opt.force,
+      progress.show(n_done, "building " + k.scene + " L" + std::to_string(k.levels));
+      build_group(sc, k.scene, k.levels, k.placement, need, dir, opt.data_root, threads, k.levels <= cfg.voxel_cache_max_levels, opt.force,
                   cfg.repeats);
       ++sum.builds;
       for (const RunSpec& r : need) built.insert(cache_name(r));
     }
-    progress.show(n_done, "tracing " + k.first + " L" + std::to_string(k.second));
+    progress.show(n_done, "tracing " + k.scene + " L" + std::to_string(k.levels));
     const std::map<std::string, TracedRun> traced = trace_interleaved(runs, dir, cfg.views_json, threads, cfg.repeats.warmup);
     std::unique_ptr<EmbreeScene> mesh;  // ground truth, built once per group when asked for
     for (const RunSpec& r : runs) {
@@ -642,7 +645,7 @@ SweepSummary run_sweep(const SweepConfig& cfg, const SweepOptions& opt) {
                       {"calibration_cpu_raw_s", calibration.cpu}};
       rec["trace"] = r.trace ? trace_record(traced.at(r.run_id())) : nlohmann::json();
       if (r.trace && r.trace->accuracy) {
-        if (!sc.soup) sc.soup = load_scene(k.first, opt.data_root, &sc.info);
+        if (!sc.soup) sc.soup = load_scene(k.scene, opt.data_root, &sc.info);
         if (!mesh) mesh = std::make_unique<EmbreeScene>(*sc.soup, i.grid, threads);
         AccuracyRequest areq;
         areq.view = named_view(r.scene, r.trace->camera, cfg.views_json);

@@ -109,7 +109,8 @@ class ReportTest(unittest.TestCase):
         # Ablation variants (synthetic sizes): pointer compaction off, refs-per-word ordering.
         for s, change, factor in (("ssvdag", {"pointer_compaction": False}, 1.25),
                                   ("ssvdag", {"ordering": "refs-per-word"}, 0.97),
-                                  ("esvdag", {"pointer_compaction": False}, 1.3)):
+                                  ("esvdag", {"pointer_compaction": False}, 1.3),
+                                  ("ssvdag", {"placement": "low-corner"}, 1.02)):
             r = copy.deepcopy(by(sib11, s))
             r["config"].update(change)
             r["run_id"] = fnv1a64(json.dumps(r["config"], sort_keys=True, separators=(",", ":")))
@@ -282,6 +283,11 @@ class ReportTest(unittest.TestCase):
                       if v["scene"] == "sibenik" and v["resolution"] == 2048)
         self.assertAlmostEqual(on_off, 1 / 1.25, places=4)
         self.assertIn("matching: SSVDAG exact / paper nodes", f)
+        # The root placement axis: its own ablation row and factor, never mixed with the centred run.
+        self.assertIn(("ssvdag", "low-corner"), {(r["structure"], r["placement"]) for r in ab})
+        placed = next(v["ratio"] for v in f["root placement: SSVDAG low-corner / centred bytes"]
+                      if v["scene"] == "sibenik" and v["resolution"] == 2048)
+        self.assertAlmostEqual(placed, 1.02, places=4)
 
     def test_trace(self):
         t = {r["structure"]: r for r in self.summary["trace"] if r["resolution"] == 2048}

@@ -14,6 +14,13 @@ struct EncodeInput {
   uint64_t voxels = 0;
 };
 
+// The closing step of every encoder: `info` as the encoder fills it (format, levels, the
+// options it read, payload bytes), completed from its input (grid, voxel count) and its
+// graph's nodes per level, made into the structure and checked by the format's validator
+// before it is returned.
+Structure finish_encode(StructureInfo info, const EncodeInput& in, std::vector<uint64_t> nodes_per_level,
+                        std::vector<uint32_t> words, void (*validate)(const Structure&));
+
 Structure encode_svo(const SvoStream& svo, const SvoCounts& counts, const EncodeInput& in);
 // The SVDAG-layout formats read only opt.leaf (ordering and pointer compaction are
 // options of the compact layout).

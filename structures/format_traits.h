@@ -1,8 +1,11 @@
 #pragma once
 // C++ adapters over the layout headers: one traits struct per traversable format with
 // the format interface (root, root tag, child mask, child with tag, leaf) that the
-// generic decoder and the C++ tracer are templated on.
+// generic decoder and the C++ tracer are templated on, and the transform group the
+// pointer tags of such a format draw from (FormatTransforms).
 #include <cstdint>
+
+#include "builders/reduce/symmetry.h"
 
 #include "structures/esvdag/esvdag_layout.h"
 #include "structures/ssvdag/ssvdag_layout.h"
@@ -23,16 +26,41 @@ namespace ssv {
       return prefix##_child(b, l, n, s, t);                                                                  \
     }                                                                                                        \
     static void leaf(ssv_buf_t b, ssv_uint n, ssv_uint& lo, ssv_uint& hi) { prefix##_leaf(b, n, lo, hi); }   \
-    static uint64_t leaf64(ssv_buf_t b, ssv_uint n) {                                                        \
-      ssv_uint lo, hi;                                                                                       \
-      prefix##_leaf(b, n, lo, hi);                                                                           \
-      return uint64_t(lo) | uint64_t(hi) << 32;                                                              \
-    }                                                                                                        \
   };
 SSV_FORMAT_TRAITS(SvdagFormat, svdag)
 SSV_FORMAT_TRAITS(UssvdagFormat, ussvdag)
 SSV_FORMAT_TRAITS(EsvdagFormat, esvdag)
 SSV_FORMAT_TRAITS(SsvdagFormat, ssvdag)
 #undef SSV_FORMAT_TRAITS
+
+// The state of a walk is the composed transform of its path. By default the tags are the
+// 8 reflections (state ^ tag; stored slot a ^ state). A format with a richer group gives
+// F::compose(state, tag), F::slot(state, a) (the stored slot that actual slot a holds) and
+// F::transform_brick(state, bits): the one place the decoder and the C++ tracer learn it.
+template <class F>
+struct FormatTransforms {
+  static ssv_uint compose(ssv_uint state, ssv_uint tag) {
+    if constexpr (requires { F::compose(state, tag); })
+      return F::compose(state, tag);
+    else
+      return state ^ tag;
+  }
+  static ssv_uint slot(ssv_uint state, ssv_uint a) {
+    if constexpr (requires { F::slot(state, a); })
+      return F::slot(state, a);
+    else
+      return a ^ state;
+  }
+  // The 4^3 brick of leaf `node` as seen through `state`.
+  static uint64_t brick(ssv_buf_t b, ssv_uint node, ssv_uint state) {
+    ssv_uint lo = 0, hi = 0;
+    F::leaf(b, node, lo, hi);
+    const uint64_t bits = uint64_t(lo) | uint64_t(hi) << 32;
+    if constexpr (requires { F::transform_brick(state, bits); })
+      return F::transform_brick(state, bits);
+    else
+      return sym::reflect64(bits, state);
+  }
+};
 
 }  // namespace ssv

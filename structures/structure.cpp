@@ -1,5 +1,6 @@
 #include "structures/structure.h"
 
+#include "structures/encode.h"
 #include "structures/registry.h"
 
 namespace ssv {
@@ -44,6 +45,16 @@ uint64_t StructureInfo::nodes() const {
 
 Structure StructureFactory::make(StructureInfo info, std::vector<uint32_t> words) {
   return Structure(std::move(info), std::move(words));
+}
+
+Structure finish_encode(StructureInfo info, const EncodeInput& in, std::vector<uint64_t> nodes_per_level,
+                        std::vector<uint32_t> words, void (*validate)(const Structure&)) {
+  info.grid = in.grid;
+  info.voxels = in.voxels;
+  info.nodes_per_level = std::move(nodes_per_level);
+  Structure s = StructureFactory::make(std::move(info), std::move(words));
+  validate(s);
+  return s;
 }
 
 }  // namespace ssv

@@ -62,14 +62,14 @@ struct EncodeOptions {
 struct StructureInfo {
   Format format = Format::kSvo;
   int levels = 0;
-  GridSpec grid;
+  GridSpec grid{};
   uint64_t voxels = 0;
   Matching matching = Matching::kIdentity;  // symmetric formats: exact, paper or symvox
   Ordering ordering = Ordering::kRefs;      // compact formats only
   bool compact_pointers = true;             // compact formats only
   LeafSize leaf = LeafSize::k4;             // DAG formats only
   // Nodes per level of the construction graph (2^3 grids at level L-1), as the paper counts.
-  std::vector<uint64_t> nodes_per_level;
+  std::vector<uint64_t> nodes_per_level{};
   // Bytes of node data: what the paper's memory figures count (no index, no padding).
   uint64_t data_bytes = 0;
 

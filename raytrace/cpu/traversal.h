@@ -12,29 +12,20 @@
 #include "common/errors.h"
 #include "raytrace/cpu/cpu_tracer.h"
 #include "structures/common/layout_shim.h"
+#include "structures/format_traits.h"
 #include "structures/registry.h"
 
 namespace ssv {
 namespace rt {
 
 // The shared traversal, instantiated for format F. The GLSL builtins it uses are
-// provided as static members so that the text compiles unchanged. A format whose
-// transforms are not the 8 reflections gives F::compose and F::slot (the GLSL side binds
-// the layout's <prefix>_compose and <prefix>_slot when its registry entry says so).
+// provided as static members so that the text compiles unchanged. The transforms are
+// FormatTransforms<F>'s (the GLSL side binds the layout's <prefix>_compose and
+// <prefix>_slot when its registry entry says so).
 template <class F>
 struct Traversal {
-  static ssv_uint compose(ssv_uint state, ssv_uint tag) {
-    if constexpr (requires { F::compose(state, tag); })
-      return F::compose(state, tag);
-    else
-      return state ^ tag;
-  }
-  static ssv_uint slot_of(ssv_uint state, ssv_uint a) {
-    if constexpr (requires { F::slot(state, a); })
-      return F::slot(state, a);
-    else
-      return a ^ state;
-  }
+  static ssv_uint compose(ssv_uint state, ssv_uint tag) { return FormatTransforms<F>::compose(state, tag); }
+  static ssv_uint slot_of(ssv_uint state, ssv_uint a) { return FormatTransforms<F>::slot(state, a); }
   static float floor(float x) { return std::floor(x); }
   // NaN gives lo (max(lo, NaN) is lo), so a clamped value always converts to int.
   static float clamp(float x, float lo, float hi) { return std::min(hi, std::max(lo, x)); }

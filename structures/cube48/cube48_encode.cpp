@@ -136,20 +136,10 @@ Structure encode(const Dag& dag, const EncodeInput& in) {
     words[w] = uint32_t(b);
     words[w + 1] = uint32_t(b >> 32);
   }
-  StructureInfo info;
-  info.format = kFormat;
-  info.levels = L;
-  info.grid = in.grid;
-  info.voxels = in.voxels;
-  info.matching = Matching::kIdentity;
   // It reads no leaf-size option (always 4^3 bricks): the info keeps the value every
   // such structure records (the file stores no leaf flag for it).
-  info.leaf = LeafSize::k4;
-  info.nodes_per_level = dag.nodes_per_level();
-  info.data_bytes = 2 * inner_halves + 8 * bricks;
-  Structure s = StructureFactory::make(std::move(info), std::move(words));
-  validate(s);
-  return s;
+  return finish_encode({.format = kFormat, .levels = L, .leaf = LeafSize::k4, .data_bytes = 2 * inner_halves + 8 * bricks},
+                       in, dag.nodes_per_level(), std::move(words), validate);
 }
 
 void validate(const Structure& s) {
@@ -203,71 +193,5 @@ void validate(const Structure& s) {
       bad("level " + std::to_string(l) + " holds " + std::to_string(count[size_t(l)]) + " nodes, header says " +
           std::to_string(info.nodes_per_level[size_t(l)]));
 }
-
-namespace {
-
-// Depth-first in Morton order. The state is the composed transform of the path: the
-// actual node is state(stored node), so actual slot a is stored slot state^-1(a), and a
-// child through a pointer with transform t has state (state o t).
-class Cursor final : public BrickCursor {
- public:
-  explicit Cursor(const Structure& s) : b_{s.words().data()}, leaf_(s.info().levels - 2) {
-    const ssv_uint root = cube48_root(b_), t = cube48_root_tag(b_);
-    if (leaf_ == 0) {
-      root_brick_ = brick(root, t);
-      return;
-    }
-    stack_.reserve(size_t(leaf_));
-    stack_.push_back({root, cube48_child_mask(b_, 0, root), t, 0, 0});
-  }
-
-  size_t next(std::span<Brick> out) override {
-    size_t n = 0;
-    if (root_brick_ && !out.empty()) {
-      out[n++] = {0, root_brick_};
-      root_brick_ = 0;
-    }
-    while (n < out.size() && !stack_.empty()) {
-      Frame& f = stack_.back();
-      const ssv_uint level = ssv_uint(stack_.size() - 1);
-      if (f.next == 8) {
-        stack_.pop_back();
-        continue;
-      }
-      const unsigned a = f.next++;
-      const unsigned slot = apply_slot(inverse(f.state), a);
-      if (!(f.mask >> slot & 1u)) continue;
-      ssv_uint tag = 0;
-      const ssv_uint child = cube48_child(b_, level, f.node, slot, tag);
-      const unsigned state = compose(f.state, tag);
-      const uint64_t prefix = f.prefix << 3 | a;
-      if (int(level) + 1 == leaf_)
-        out[n++] = {prefix, brick(child, state)};
-      else
-        stack_.push_back({child, cube48_child_mask(b_, level + 1, child), state, 0, prefix});
-    }
-    return n;
-  }
-
- private:
-  uint64_t brick(ssv_uint node, unsigned state) const {
-    ssv_uint lo = 0, hi = 0;
-    cube48_leaf(b_, node, lo, hi);
-    return transform_brick(state, uint64_t(lo) | uint64_t(hi) << 32);
-  }
-  struct Frame {
-    ssv_uint node, mask;
-    unsigned state, next;
-    uint64_t prefix;
-  };
-  ssv_buf_t b_;
-  int leaf_;
-  uint64_t root_brick_ = 0;
-  std::vector<Frame> stack_;
-};
-
-}  // namespace
-
-std::unique_ptr<BrickCursor> open_cursor(const Structure& s) { return std::make_unique<Cursor>(s); }
 
 }  // namespace ssv::cube48

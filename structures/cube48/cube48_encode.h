@@ -1,8 +1,6 @@
 #pragma once
-// The CUBE48 structure: encoder, validation and brick cursor (cube48_layout.h).
-#include <memory>
-
-#include "structures/brick_cursor.h"
+// The CUBE48 structure: encoder, validation and brick transform (cube48_layout.h); its
+// cursor is the generic one (structures/dag_cursor.h).
 #include "structures/cube48/cube48_reduce.h"
 #include "structures/encode.h"
 
@@ -14,7 +12,6 @@ Structure encode(const Dag& dag, const EncodeInput& in);
 // Throws FormatError unless every reachable pointer and transform is in range and the
 // node counts per level are the recorded ones.
 void validate(const Structure& s);
-std::unique_ptr<BrickCursor> open_cursor(const Structure& s);
 // A 4^3 brick (bit 8 * coarse slot + fine slot) transformed by t: each 3-bit plane of a
 // voxel index maps as a child slot does.
 uint64_t transform_brick(unsigned t, uint64_t bits);

@@ -1,6 +1,7 @@
 // Registration of cube48 (structures/registry.h). Traced by the generic traversal through
 // its layout's transform interface (cube48_compose, cube48_slot).
 #include "raytrace/cpu/traversal.h"
+#include "structures/dag_cursor.h"
 #include "structures/cube48/cube48_encode.h"
 #include "structures/cube48/cube48_layout.h"
 #include "structures/registry.h"
@@ -17,6 +18,7 @@ struct Cube48Format {
   static void leaf(ssv_buf_t b, ssv_uint n, ssv_uint& lo, ssv_uint& hi) { cube48_leaf(b, n, lo, hi); }
   static ssv_uint compose(ssv_uint state, ssv_uint tag) { return cube48_compose(state, tag); }
   static ssv_uint slot(ssv_uint state, ssv_uint a) { return cube48_slot(state, a); }
+  static uint64_t transform_brick(ssv_uint state, uint64_t bits) { return cube48::transform_brick(state, bits); }
 };
 
 Structure encode(const Reducer::Result& r, const EncodeInput& in, const EncodeOptions&) {
@@ -39,7 +41,7 @@ const FormatEntry& register_cube48() {
       .transforms = true,
       .encode = encode,
       .validate = cube48::validate,
-      .open_cursor = cube48::open_cursor,
+      .open_cursor = open_dag_cursor<Cube48Format>,
       .trace = trace_with<Cube48Format>,
   };
   return e;

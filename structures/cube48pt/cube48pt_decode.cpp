@@ -1,4 +1,4 @@
-// Validation and the brick cursor of cube48pt (cube48pt_layout.h).
+// Validation of cube48pt (cube48pt_layout.h).
 #include <bit>
 #include <string>
 #include <vector>
@@ -113,70 +113,5 @@ void validate(const Structure& s) {
       bad("level " + std::to_string(l) + " holds " + std::to_string(count[size_t(l)]) + " nodes, header says " +
           std::to_string(info.nodes_per_level[size_t(l)]));
 }
-
-namespace {
-
-// Depth-first in Morton order; the state is the composed transform of the path, as in
-// cube48's cursor: actual slot a is stored slot state^-1(a).
-class Cursor final : public BrickCursor {
- public:
-  explicit Cursor(const Structure& s) : b_{s.words().data()}, leaf_(s.info().levels - 2) {
-    const ssv_uint root = cube48pt_root(b_), t = cube48pt_root_tag(b_);
-    if (leaf_ == 0) {
-      root_brick_ = brick(root, t);
-      return;
-    }
-    stack_.reserve(size_t(leaf_));
-    stack_.push_back({root, cube48pt_child_mask(b_, 0, root), t, 0, 0});
-  }
-
-  size_t next(std::span<Brick> out) override {
-    size_t n = 0;
-    if (root_brick_ && !out.empty()) {
-      out[n++] = {0, root_brick_};
-      root_brick_ = 0;
-    }
-    while (n < out.size() && !stack_.empty()) {
-      Frame& f = stack_.back();
-      const ssv_uint level = ssv_uint(stack_.size() - 1);
-      if (f.next == 8) {
-        stack_.pop_back();
-        continue;
-      }
-      const unsigned a = f.next++;
-      const unsigned slot = cube48::apply_slot(cube48::inverse(f.state), a);
-      if (!(f.mask >> slot & 1u)) continue;
-      ssv_uint tag = 0;
-      const ssv_uint child = cube48pt_child(b_, level, f.node, slot, tag);
-      const unsigned state = cube48::compose(f.state, tag);
-      const uint64_t prefix = f.prefix << 3 | a;
-      if (int(level) + 1 == leaf_)
-        out[n++] = {prefix, brick(child, state)};
-      else
-        stack_.push_back({child, cube48pt_child_mask(b_, level + 1, child), state, 0, prefix});
-    }
-    return n;
-  }
-
- private:
-  uint64_t brick(ssv_uint node, unsigned state) const {
-    ssv_uint lo = 0, hi = 0;
-    cube48pt_leaf(b_, node, lo, hi);
-    return cube48::transform_brick(state, uint64_t(lo) | uint64_t(hi) << 32);
-  }
-  struct Frame {
-    ssv_uint node, mask;
-    unsigned state, next;
-    uint64_t prefix;
-  };
-  ssv_buf_t b_;
-  int leaf_;
-  uint64_t root_brick_ = 0;
-  std::vector<Frame> stack_;
-};
-
-}  // namespace
-
-std::unique_ptr<BrickCursor> open_cursor(const Structure& s) { return std::make_unique<Cursor>(s); }
 
 }  // namespace ssv::cube48pt

@@ -383,19 +383,9 @@ Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
     words[w] = uint32_t(b);
     words[w + 1] = uint32_t(b >> 32);
   }
-  StructureInfo info;
-  info.format = kFormat;
-  info.levels = L;
-  info.grid = in.grid;
-  info.voxels = in.voxels;
-  info.matching = Matching::kIdentity;
   // It reads no leaf-size option (always 4^3 bricks), as cube48.
-  info.leaf = LeafSize::k4;
-  info.nodes_per_level = dag.nodes_per_level();
-  info.data_bytes = (data_bits + 7) / 8 + 8 * bricks;
-  Structure s = StructureFactory::make(std::move(info), std::move(words));
-  validate(s);
-  return s;
+  return finish_encode({.format = kFormat, .levels = L, .leaf = LeafSize::k4, .data_bytes = (data_bits + 7) / 8 + 8 * bricks},
+                       in, dag.nodes_per_level(), std::move(words), validate);
 }
 
 }  // namespace ssv::cube48pt

@@ -1,8 +1,6 @@
 #pragma once
-// The CUBE48PT structure (cube48pt_layout.h): encoder, validation and brick cursor.
-#include <memory>
-
-#include "structures/brick_cursor.h"
+// The CUBE48PT structure (cube48pt_layout.h): encoder and validation; its cursor is the
+// generic one (structures/dag_cursor.h).
 #include "structures/cube48/cube48_reduce.h"
 #include "structures/encode.h"
 
@@ -39,6 +37,5 @@ Structure encode(const cube48::Dag& dag, const EncodeInput& in, bool coded = tru
 // Throws FormatError unless the descriptors, every reachable pointer, table index and
 // transform are in range and the node counts per level are the recorded ones.
 void validate(const Structure& s);
-std::unique_ptr<BrickCursor> open_cursor(const Structure& s);
 
 }  // namespace ssv::cube48pt

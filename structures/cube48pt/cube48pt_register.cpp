@@ -1,6 +1,8 @@
 // Registration of cube48pt (structures/registry.h): cube48's graph, pointers coded by
 // frequency; traced by the generic traversal through cube48's transform interface.
 #include "raytrace/cpu/traversal.h"
+#include "structures/dag_cursor.h"
+#include "structures/cube48/cube48_encode.h"
 #include "structures/cube48pt/cube48pt_encode.h"
 #include "structures/cube48pt/cube48pt_layout.h"
 #include "structures/registry.h"
@@ -17,6 +19,7 @@ struct Cube48ptFormat {
   static void leaf(ssv_buf_t b, ssv_uint n, ssv_uint& lo, ssv_uint& hi) { cube48pt_leaf(b, n, lo, hi); }
   static ssv_uint compose(ssv_uint state, ssv_uint tag) { return cube48pt_compose(state, tag); }
   static ssv_uint slot(ssv_uint state, ssv_uint a) { return cube48pt_slot(state, a); }
+  static uint64_t transform_brick(ssv_uint state, uint64_t bits) { return cube48::transform_brick(state, bits); }
 };
 
 Structure encode(const Reducer::Result& r, const EncodeInput& in, const EncodeOptions&) {
@@ -39,7 +42,7 @@ const FormatEntry& register_cube48pt() {
       .transforms = true,
       .encode = encode,
       .validate = cube48pt::validate,
-      .open_cursor = cube48pt::open_cursor,
+      .open_cursor = open_dag_cursor<Cube48ptFormat>,
       .trace = trace_with<Cube48ptFormat>,
   };
   return e;

@@ -138,20 +138,14 @@ Structure encode_compact_layout(const DagT& dag, const EncodeInput& in, const En
     words[w] = uint32_t(b);
     words[w + 1] = uint32_t(b >> 32);
   }
-  StructureInfo info;
-  info.format = format;
-  info.levels = L;
-  info.grid = in.grid;
-  info.voxels = in.voxels;
-  info.matching = tags ? dag.matching() : Matching::kIdentity;
-  info.ordering = opt.ordering;
-  info.compact_pointers = opt.compact_pointers;
-  info.leaf = opt.leaf_for(format);
-  info.nodes_per_level = dag.nodes_per_level();
-  info.data_bytes = 2 * inner_halves + 2 * leaf_halves * uint64_t(lv.size());
-  Structure s = StructureFactory::make(std::move(info), std::move(words));
-  validate_structure(s);
-  return s;
+  return finish_encode({.format = format,
+                        .levels = L,
+                        .matching = tags ? dag.matching() : Matching::kIdentity,
+                        .ordering = opt.ordering,
+                        .compact_pointers = opt.compact_pointers,
+                        .leaf = opt.leaf_for(format),
+                        .data_bytes = 2 * inner_halves + 2 * leaf_halves * uint64_t(lv.size())},
+                       in, dag.nodes_per_level(), std::move(words), validate_structure);
 }
 
 }  // namespace ssv::detail

@@ -61,18 +61,12 @@ Structure encode_svdag_layout(const DagT& dag, const EncodeInput& in, Format for
       words[w + 1] = uint32_t(b >> 32);
     }
   }
-  StructureInfo info;
-  info.format = format;
-  info.levels = L;
-  info.grid = in.grid;
-  info.voxels = in.voxels;
-  info.matching = format == Format::kUssvdag ? dag.matching() : Matching::kIdentity;
-  info.leaf = leaf;
-  info.nodes_per_level = dag.nodes_per_level();
-  info.data_bytes = (cur - SVDAG_ROOT_WORD) * 4;
-  Structure s = StructureFactory::make(std::move(info), std::move(words));
-  validate_structure(s);
-  return s;
+  return finish_encode({.format = format,
+                        .levels = L,
+                        .matching = format == Format::kUssvdag ? dag.matching() : Matching::kIdentity,
+                        .leaf = leaf,
+                        .data_bytes = (cur - SVDAG_ROOT_WORD) * 4},
+                       in, dag.nodes_per_level(), std::move(words), validate_structure);
 }
 
 }  // namespace ssv::detail

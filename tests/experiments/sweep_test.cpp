@@ -4,12 +4,16 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <filesystem>
 #include <algorithm>
+#include <array>
+#include <bit>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
 
+#include "builders/mesh/scene_load.h"
+#include "builders/voxelize/voxelize.h"
 #include "common/atomic_file.h"
 #include "common/errors.h"
 
@@ -90,6 +94,8 @@ TEST(SweepConfig, RejectsBadConfigsNamingTheField) {
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "trace": {"structures": ["svo"]}})", "not traversable");
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "axes": {"leaf_size": [8]}})", "leaf_size");
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "axes": {"leaf_size": []}})", "leaf_size");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "axes": {"placement": ["middle"]}})", "middle");
+  bad(R"({"datasets": ["proc:plant"], "levels": [5], "axes": {"leaf_sizes": [2]}})", "unknown axis 'leaf_sizes'");
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "repeats": {"builds": 0}})", "repeats.builds");
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "repeats": {"builds": "many"}})", "repeats.builds");
   bad(R"({"datasets": ["proc:plant"], "levels": [5], "repeats": {"frames": 0}})", "repeats.frames");
@@ -334,6 +340,35 @@ TEST_F(Sweep, RepeatsAreRecordedRawAndTracesInterleaved) {
     ASSERT_EQ(rounds.size(), 2u);
     EXPECT_EQ(rounds.begin()->second, rounds.rbegin()->second);
     EXPECT_EQ(positions, (std::set<size_t>{0, 1}));
+  }
+}
+
+// The root placement is an axis: each placement is its own voxelization group (its own
+// cache folder), each voxelized on the grid that placement gives, and only a
+// non-default placement is named in the run id.
+TEST_F(Sweep, PlacementAxisVoxelizesEachPlacementOnItsOwnGrid) {
+  const auto j = nlohmann::json::parse(R"({"name": "t", "datasets": ["proc:plant"], "levels": [6],
+                                           "structures": ["svdag", "ssvdag"], "axes": {"placement": ["centred", "low-corner"]},
+                                           "repeats": {"calibrations": 1}})");
+  const SweepConfig c = parse_sweep_config(j, "test");
+  ASSERT_EQ(c.runs.size(), 4u);
+  for (const RunSpec& r : c.runs)
+    EXPECT_EQ(r.config_json().value("placement", "centred"), placement_name(r.placement));
+  EXPECT_FALSE(c.runs[0].config_json().contains("placement")) << "centred runs keep the ids they had before the axis";
+  EXPECT_EQ(run_sweep(c, options()).builds, 2u);
+  const TriangleSoup soup = make_procedural_scene("plant");
+  std::array<double, 3> lo, hi;
+  soup.bounds(lo, hi);
+  std::map<RootPlacement, uint64_t> want;
+  for (RootPlacement p : {RootPlacement::kCentred, RootPlacement::kLowCorner})
+    voxelize(soup, grid_for_bounds(lo, hi, 6, p), 1, [&](std::span<const Brick> b) {
+      for (const Brick& x : b) want[p] += uint64_t(std::popcount(x.bits));
+    });
+  ASSERT_NE(want[RootPlacement::kCentred], want[RootPlacement::kLowCorner]) << "the test needs placements that differ";
+  for (const RunSpec& r : c.runs) {
+    const auto rec = nlohmann::json::parse(read_file(dir_ / "records" / (r.run_id() + ".json")));
+    EXPECT_EQ(rec["voxels"].get<uint64_t>(), want[r.placement]) << placement_name(r.placement);
+    EXPECT_TRUE(rec["build"]["verified_lossless"].get<bool>());
   }
 }
 

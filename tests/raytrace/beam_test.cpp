@@ -9,12 +9,10 @@
 #include <limits>
 #include <set>
 
-#include "builders/mesh/scene_load.h"
-#include "builders/voxelize/voxelize.h"
 #include "raytrace/gl/gl_context.h"
 #include "raytrace/render/render.h"
 #include "raytrace/render/render_gl.h"
-#include "structures/encode_all.h"
+#include "tests/test_build.h"
 #include "tests/test_formats.h"
 #include "tests/test_grids.h"
 
@@ -26,27 +24,15 @@ using test::GridKind;
 std::vector<Structure> grid_structures(const std::vector<uint64_t>& codes, int levels) {
   StructureRequest req;
   req.formats = test::traversable_formats();
-  Reducer red(reduce_options_for(req, levels));
-  red.consume(test::to_bricks(codes));
-  const auto r = red.finish();
-  EncodeInput in;
-  in.grid.levels = levels;
-  in.grid.size = 1;
-  in.voxels = r.svo.voxels;
-  return encode_all(r, in, req);
+  const test::Reduced x = test::reduce_codes(codes, levels, req);
+  return encode_all(x.r, x.in, req);
 }
 
 std::vector<Structure> scene_structures(const std::string& name, int levels) {
-  const TriangleSoup soup = make_procedural_scene(name);
-  std::array<double, 3> lo, hi;
-  soup.bounds(lo, hi);
-  const GridSpec g = grid_for_bounds(lo, hi, levels);
   StructureRequest req;
   req.formats = test::traversable_formats();
-  Reducer red(reduce_options_for(req, levels));
-  voxelize(soup, g, 2, [&](std::span<const Brick> b) { red.consume(b); });
-  const auto r = red.finish();
-  return encode_all(r, EncodeInput{g, r.svo.voxels}, req);
+  const test::Reduced x = test::reduce_scene(name, levels, req);
+  return encode_all(x.r, x.in, req);
 }
 
 SsvRay random_ray(test::SplitMix& rng, float n) {

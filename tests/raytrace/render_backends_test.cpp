@@ -8,43 +8,17 @@
 #include "raytrace/gl/gl_context.h"
 #include "raytrace/render/render.h"
 #include "raytrace/render/render_gl.h"
-#include "builders/mesh/scene_load.h"
-#include "builders/voxelize/voxelize.h"
-#include "structures/encode_all.h"
+#include "tests/test_build.h"
 #include "tests/test_formats.h"
 
 namespace ssv {
 namespace {
 
+// Every traversable format with both leaf sizes.
 std::vector<Structure> scene_structures(const std::string& name, int levels) {
-  const TriangleSoup soup = make_procedural_scene(name);
-  std::array<double, 3> lo, hi;
-  soup.bounds(lo, hi);
-  const GridSpec g = grid_for_bounds(lo, hi, levels);
   StructureRequest req;
   req.formats = test::traversable_formats();
-  Reducer red(reduce_options_for(req, levels));
-  voxelize(soup, g, 2, [&](std::span<const Brick> b) { red.consume(b); });
-  const auto r = red.finish();
-  // Both leaf sizes of every format: the 2^3 grids are gathered into bricks by the layout.
-  // A structure without a leaf-size option is built once.
-  std::vector<Structure> all;
-  const std::vector<Format> traced = req.formats;
-  for (LeafSize leaf : {LeafSize::k2, LeafSize::k4}) {
-    req.encode.leaf = leaf;
-    req.formats.clear();
-    for (Format f : traced)
-      if (leaf == LeafSize::k2 || format_reads_leaf_size(f)) req.formats.push_back(f);
-    for (Structure& s : encode_all(r, EncodeInput{g, r.svo.voxels}, req)) all.push_back(std::move(s));
-  }
-  return all;
-}
-
-// How many structures scene_structures() builds: two per format with a leaf-size option.
-int traced_structure_count() {
-  int n = 0;
-  for (Format f : test::traversable_formats()) n += format_reads_leaf_size(f) ? 2 : 1;
-  return n;
+  return test::encode_both_leaves(test::reduce_scene(name, levels, req), req);
 }
 
 TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
@@ -92,7 +66,7 @@ TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
         ++compared;
       }
   }
-  EXPECT_EQ(compared, 2 * 3 * traced_structure_count());
+  EXPECT_EQ(compared, 2 * 3 * int(test::both_leaves_count(test::traversable_formats())));
 }
 
 // A structure over the driver's storage block limit is split over several buffers; force

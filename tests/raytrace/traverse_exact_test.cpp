@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "raytrace/cpu/cpu_tracer.h"
-#include "structures/encode_all.h"
+#include "tests/test_build.h"
 #include "tests/test_formats.h"
 #include "tests/test_grids.h"
 
@@ -353,29 +353,7 @@ std::string check_general(const SsvRay& ray, const SsvHit& got, const VoxelSet& 
 std::vector<Structure> all_structures(const VoxelSet& g) {
   StructureRequest req;
   req.formats = test::traversable_formats();
-  Reducer red(reduce_options_for(req, g.levels));
-  red.consume(test::to_bricks(g.codes));
-  const auto r = red.finish();
-  EncodeInput in;
-  in.grid.levels = g.levels;
-  in.grid.size = 1;
-  in.voxels = r.svo.voxels;
-  std::vector<Structure> all;
-  const std::vector<Format> traced = req.formats;
-  for (LeafSize leaf : {LeafSize::k2, LeafSize::k4}) {
-    req.encode.leaf = leaf;
-    req.formats.clear();
-    for (Format f : traced)
-      if (leaf == LeafSize::k2 || format_reads_leaf_size(f)) req.formats.push_back(f);
-    for (Structure& s : encode_all(r, in, req)) all.push_back(std::move(s));
-  }
-  return all;
-}
-
-size_t traced_structure_count() {
-  size_t n = 0;
-  for (Format f : test::traversable_formats()) n += format_reads_leaf_size(f) ? 2 : 1;
-  return n;
+  return test::encode_both_leaves(test::reduce_codes(g.codes, g.levels, req), req);
 }
 
 // Sparse grids for deep levels: random clusters, plus voxels around the points of the
@@ -511,7 +489,7 @@ struct Tally {
 
 void check_level(const VoxelSet& g, int exact_count, int general_count, Tally& tally) {
   const auto structures = all_structures(g);
-  ASSERT_EQ(structures.size(), traced_structure_count());
+  ASSERT_EQ(structures.size(), test::both_leaves_count(test::traversable_formats()));
   for (const SsvRay& ray : exact_rays(g, 1000 + g.levels, exact_count)) {
     const ExactHit want = exact_first_hit(exact_of(ray), g);
     ASSERT_TRUE(want.unique) << describe(ray);

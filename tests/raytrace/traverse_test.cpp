@@ -9,7 +9,7 @@
 #include <unordered_set>
 
 #include "raytrace/cpu/cpu_tracer.h"
-#include "structures/encode_all.h"
+#include "tests/test_build.h"
 #include "tests/test_grids.h"
 #include "tests/test_formats.h"
 
@@ -149,31 +149,10 @@ std::vector<SsvRay> stress_rays(int levels, const std::vector<uint64_t>& codes, 
   return rays;
 }
 
-// Every format with both leaf sizes (2^3 grids gathered into bricks, and stored bricks).
 std::vector<Structure> traced_structures(const std::vector<uint64_t>& codes, int levels, std::vector<Format> formats) {
   StructureRequest req;
   req.formats = std::move(formats);
-  Reducer red(reduce_options_for(req, levels));
-  red.consume(test::to_bricks(codes));
-  const auto r = red.finish();
-  EncodeInput in;
-  in.grid.levels = levels;
-  in.grid.size = 1;
-  in.voxels = r.svo.voxels;
-  std::vector<Structure> all;
-  const std::vector<Format> requested = req.formats;
-  for (LeafSize leaf : {LeafSize::k2, LeafSize::k4}) {
-    req.encode.leaf = leaf;
-    // A structure with no leaf-size option is built once.
-    req.formats.clear();
-    for (Format f : requested)
-      if (leaf == LeafSize::k2 || format_reads_leaf_size(f)) req.formats.push_back(f);
-    for (Structure& s : encode_all(r, in, req)) {
-      if (format_reads_leaf_size(s.info().format)) EXPECT_EQ(s.info().leaf, leaf);
-      all.push_back(std::move(s));
-    }
-  }
-  return all;
+  return test::encode_both_leaves(test::reduce_codes(codes, levels, req), req);
 }
 
 void check_against_reference(const std::vector<uint64_t>& codes, int levels, int rays_count, uint64_t seed) {

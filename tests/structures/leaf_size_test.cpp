@@ -13,6 +13,7 @@
 #include "structures/encode_all.h"
 #include "structures/structure_file.h"
 #include "tests/test_formats.h"
+#include "tests/test_build.h"
 #include "tests/test_grids.h"
 
 namespace ssv {
@@ -35,15 +36,9 @@ Encoded encode(const std::vector<uint64_t>& codes, int levels, Format f, std::op
   req.formats = {f};
   req.matching = m;
   req.encode.leaf = leaf;
-  Reducer red(reduce_options_for(req, levels));
-  const auto bricks = test::to_bricks(codes);
-  red.consume(bricks);
-  Encoded e{red.finish(), {}, test::to_codes(bricks)};
-  EncodeInput in;
-  in.grid.levels = levels;
-  in.grid.size = 1;
-  in.voxels = e.graphs.svo.voxels;
-  e.structures = encode_all(e.graphs, in, req);
+  test::Reduced x = test::reduce_codes(codes, levels, req);
+  Encoded e{std::move(x.r), {}, test::to_codes(test::to_bricks(codes))};
+  e.structures = encode_all(e.graphs, x.in, req);
   return e;
 }
 

@@ -12,6 +12,7 @@
 #include "structures/encode_all.h"
 #include "structures/registry.h"
 #include "tests/test_formats.h"
+#include "tests/test_build.h"
 #include "tests/test_grids.h"
 
 namespace ssv {
@@ -54,7 +55,6 @@ TEST(Registry, TraversableLayoutsAreEmbedded) {
 // read leaves the buffer unchanged, and the recorded info keeps it at its default.
 TEST(Registry, UndeclaredOptionsDoNotChangeTheBytes) {
   const auto codes = test::make_grid(test::GridKind::kRepeatedMirrored, 6, 9);
-  const auto bricks = test::to_bricks(codes);
   for (Format f : test::all_formats()) {
     const FormatEntry& e = format_entry(f);
     auto build = [&](Matching m, EncodeOptions opt) {
@@ -62,14 +62,8 @@ TEST(Registry, UndeclaredOptionsDoNotChangeTheBytes) {
       req.formats = {f};
       req.matching = m;
       req.encode = opt;
-      Reducer red(reduce_options_for(req, 6));
-      red.consume(bricks);
-      const auto r = red.finish();
-      EncodeInput in;
-      in.grid.levels = 6;
-      in.grid.size = 1;
-      in.voxels = r.svo.voxels;
-      Structure s = std::move(encode_all(r, in, req).front());
+      const test::Reduced x = test::reduce_codes(codes, 6, req);
+      Structure s = std::move(encode_all(x.r, x.in, req).front());
       validate_structure(s);
       return std::vector<uint32_t>(s.words().begin(), s.words().end());
     };

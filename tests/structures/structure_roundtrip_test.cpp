@@ -3,6 +3,7 @@
 
 #include "structures/decode.h"
 #include "structures/encode_all.h"
+#include "tests/test_build.h"
 #include "tests/test_grids.h"
 #include "tests/test_formats.h"
 
@@ -21,15 +22,8 @@ Built build(const std::vector<uint64_t>& codes, int levels, Format f, Matching m
   req.formats = {f};
   req.matching = m;
   req.encode = e;
-  Reducer red(reduce_options_for(req, levels));
-  const auto bricks = test::to_bricks(codes);
-  red.consume(bricks);
-  const auto r = red.finish();
-  EncodeInput in;
-  in.grid.levels = levels;
-  in.grid.size = 1;
-  in.voxels = r.svo.voxels;
-  return {encode_all(r, in, req), test::to_codes(bricks)};
+  const test::Reduced x = test::reduce_codes(codes, levels, req);
+  return {encode_all(x.r, x.in, req), test::to_codes(test::to_bricks(codes))};
 }
 
 std::vector<uint64_t> decode_codes(const Structure& s) {

@@ -15,6 +15,7 @@
 #include "structures/decode.h"
 #include "structures/encode_all.h"
 #include "structures/structure_file.h"
+#include "tests/test_build.h"
 #include "tests/test_grids.h"
 
 namespace ssv {
@@ -98,16 +99,9 @@ struct Built {
 Built build(const std::vector<uint64_t>& codes, int levels) {
   StructureRequest req;
   req.formats = {cube48::kFormat, Format::kUssvdag};
-  Reducer red(reduce_options_for(req, levels));
-  const auto bricks = test::to_bricks(codes);
-  red.consume(bricks);
-  auto r = red.finish();
-  EncodeInput in;
-  in.grid.levels = levels;
-  in.grid.size = 1;
-  in.voxels = r.svo.voxels;
-  auto all = encode_all(r, in, req);
-  return {std::move(r), std::move(all[0]), test::to_codes(bricks)};
+  test::Reduced x = test::reduce_codes(codes, levels, req);
+  auto all = encode_all(x.r, x.in, req);
+  return {std::move(x.r), std::move(all[0]), test::to_codes(test::to_bricks(codes))};
 }
 
 std::vector<uint64_t> decoded(const Structure& s) {

@@ -16,6 +16,7 @@
 #include "structures/decode.h"
 #include "structures/encode_all.h"
 #include "structures/registry.h"
+#include "tests/test_build.h"
 #include "tests/test_grids.h"
 
 namespace ssv {
@@ -33,16 +34,9 @@ struct Built {
 Built build(const std::vector<uint64_t>& codes, int levels) {
   StructureRequest req;
   req.formats = {cube48pt::kFormat, cube48::kFormat};
-  Reducer red(reduce_options_for(req, levels));
-  const auto bricks = test::to_bricks(codes);
-  red.consume(bricks);
-  auto r = red.finish();
-  EncodeInput in;
-  in.grid.levels = levels;
-  in.grid.size = 1;
-  in.voxels = r.svo.voxels;
-  auto all = encode_all(r, in, req);
-  return {std::move(all[0]), std::move(all[1]), cube48::reduce(plain_graph(r)), in, test::to_codes(bricks)};
+  const test::Reduced x = test::reduce_codes(codes, levels, req);
+  auto all = encode_all(x.r, x.in, req);
+  return {std::move(all[0]), std::move(all[1]), cube48::reduce(plain_graph(x.r)), x.in, test::to_codes(test::to_bricks(codes))};
 }
 
 std::vector<uint64_t> decoded(const Structure& s) {
