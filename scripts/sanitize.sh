@@ -32,10 +32,18 @@ export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:log_path=$logs/asan:strict_
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$logs/ubsan"
 export LSAN_OPTIONS="suppressions=$here/scripts/lsan.supp:print_suppressions=0"
 
+# Mesa's DRI driver (llvmpipe) is unloaded when the last EGL display is terminated; what
+# its once-per-process initialisation allocated then has no reference left and LSan
+# reports it, from "<unknown module>" frames (Mesa 22.3, Debian 12). Preloaded, the driver
+# stays mapped to the end, as it would in a process that keeps its display.
+dri=$(ls /usr/lib/*/dri/swrast_dri.so 2>/dev/null | head -n 1 || true)
+preload=${dri:+$dri${LD_PRELOAD:+:$LD_PRELOAD}}
+preload=${preload:-${LD_PRELOAD:-}}
+
 status=0
-(cd "$bdir" && ctest --output-on-failure -j"$(nproc)" -E "$exclude" --timeout 600 "$@") || status=1
+(cd "$bdir" && LD_PRELOAD="$preload" ctest --output-on-failure -j"$(nproc)" -E "$exclude" --timeout 600 "$@") || status=1
 # A tiny sweep: every structure, both matchings, a CPU and a GL trace, levels 5 and 6.
-"$bdir/ssvdag" sweep "$here/experiments/sanitize.json" --out "$bdir/sweep-out" --quiet || status=1
+LD_PRELOAD="$preload" "$bdir/ssvdag" sweep "$here/experiments/sanitize.json" --out "$bdir/sweep-out" --quiet || status=1
 
 if compgen -G "$logs/*" >/dev/null; then
   echo "sanitize: sanitizer reports:" >&2
