@@ -7,7 +7,9 @@
 // A node's child at slot s (x | y << 1 | z << 2) moves to slot apply_slot(t, s), and
 // its content is transformed by the same t, so one table per level is never needed.
 // Groups of transforms are held as 64-bit sets (bit t).
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
 
 namespace ssv::cube48 {
@@ -72,8 +74,7 @@ constexpr uint8_t apply8(unsigned t, uint8_t mask) {
 constexpr unsigned reduce(unsigned t, uint64_t subgroup) {
   if (subgroup == 1) return t;  // the trivial stabiliser, most nodes': nothing to reduce
   unsigned best = t;
-  for (unsigned h = 0; h < kCount; ++h)
-    if ((subgroup >> h & 1u) && compose(t, h) < best) best = compose(t, h);
+  for (uint64_t rest = subgroup; rest; rest &= rest - 1) best = std::min(best, compose(t, unsigned(std::countr_zero(rest))));
   return best;
 }
 

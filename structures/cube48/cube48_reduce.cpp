@@ -20,6 +20,26 @@ struct Ref {
   uint8_t tag;  // the plain node is `tag` applied to canonical node `id`
 };
 
+// apply8 of every transform and mask, and per mask the smallest image and the transforms
+// that give it: the reducer asks this for every node under all 48 transforms.
+struct MaskTables {
+  uint8_t image[kCount][256];
+  uint8_t min_image[256];
+  uint64_t to_min[256];  // bit g: apply8(g, m) == min_image[m]
+  MaskTables() {
+    for (unsigned m = 0; m < 256; ++m) {
+      min_image[m] = 0xFF;
+      for (unsigned g = 0; g < kCount; ++g) {
+        image[g][m] = apply8(g, uint8_t(m));
+        min_image[m] = std::min(min_image[m], image[g][m]);
+      }
+      to_min[m] = 0;
+      for (unsigned g = 0; g < kCount; ++g)
+        if (image[g][m] == min_image[m]) to_min[m] |= uint64_t(1) << g;
+    }
+  }
+};
+
 }  // namespace
 
 std::vector<uint64_t> Dag::nodes_per_level() const {
@@ -40,18 +60,31 @@ Dag reduce(const PlainDag& plain) {
     std::vector<Ref> here(pl.size());
     const bool leaf = l == L - 1;
     Key best, key;
+    static const MaskTables masks;
+    // The canonical child, its tag and stabiliser per slot of the node at hand: read once
+    // per node, not once per transform.
+    uint32_t kid_id[8] = {};
+    uint8_t kid_tag[8] = {};
+    uint64_t kid_stab[8] = {};
     for (uint32_t n = 0; n < pl.size(); ++n) {
       const uint8_t m = pl.mask(n);
       const auto kids = pl.children(n);
       uint64_t at_best = 0;  // the transforms that give the smallest key
+      if (!leaf)
+        for (unsigned s = 0, rank = 0; s < 8; ++s)
+          if (m >> s & 1u) {
+            const Ref c = below[kids[rank++]];
+            kid_id[s] = c.id;
+            kid_tag[s] = c.tag;
+            kid_stab[s] = out.levels[size_t(l) + 1].stabiliser[c.id];
+          }
       // A key starts with the transformed mask, so only the transforms that give the
       // smallest mask can give the smallest key: the others are not built.
-      uint8_t min_mask = 0xFF;
-      for (unsigned g = 0; g < kCount; ++g) min_mask = std::min(min_mask, apply8(g, m));
+      const uint8_t min_mask = masks.min_image[m];
       bool first = true;
-      for (unsigned g = 0; g < kCount; ++g) {
-        const uint8_t gm = apply8(g, m);
-        if (gm != min_mask) continue;
+      for (uint64_t todo = masks.to_min[m]; todo; todo &= todo - 1) {
+        const unsigned g = unsigned(std::countr_zero(todo));
+        const uint8_t gm = min_mask;
         key.clear();
         key.push_back(char32_t(gm));
         if (!leaf) {
@@ -59,11 +92,8 @@ Dag reduce(const PlainDag& plain) {
           for (unsigned s2 = 0; s2 < 8; ++s2) {
             if (!(gm >> s2 & 1u)) continue;
             const unsigned s = apply_slot(ginv, s2);
-            const unsigned rank = unsigned(std::popcount(unsigned(m) & ((1u << s) - 1u)));
-            const Ref c = below[kids[rank]];
-            const uint64_t stab = out.levels[size_t(l) + 1].stabiliser[c.id];
-            key.push_back(char32_t(c.id));
-            key.push_back(char32_t(reduce(compose(g, c.tag), stab)));
+            key.push_back(char32_t(kid_id[s]));
+            key.push_back(char32_t(reduce(compose(g, kid_tag[s]), kid_stab[s])));
           }
         }
         if (first || key < best) {
