@@ -20,22 +20,20 @@ struct Ref {
   uint8_t tag;  // the plain node is `tag` applied to canonical node `id`
 };
 
-// apply8 of every transform and mask, and per mask the smallest image and the transforms
-// that give it: the reducer asks this for every node under all 48 transforms.
+// Per mask, its smallest image under the 48 transforms and the transforms that give it:
+// the reducer asks this for every node.
 struct MaskTables {
-  uint8_t image[kCount][256];
   uint8_t min_image[256];
   uint64_t to_min[256];  // bit g: apply8(g, m) == min_image[m]
   MaskTables() {
     for (unsigned m = 0; m < 256; ++m) {
       min_image[m] = 0xFF;
-      for (unsigned g = 0; g < kCount; ++g) {
-        image[g][m] = apply8(g, uint8_t(m));
-        min_image[m] = std::min(min_image[m], image[g][m]);
-      }
       to_min[m] = 0;
-      for (unsigned g = 0; g < kCount; ++g)
-        if (image[g][m] == min_image[m]) to_min[m] |= uint64_t(1) << g;
+      for (unsigned g = 0; g < kCount; ++g) {
+        const uint8_t image = apply8(g, uint8_t(m));
+        if (image < min_image[m]) min_image[m] = image, to_min[m] = 0;
+        if (image == min_image[m]) to_min[m] |= uint64_t(1) << g;
+      }
     }
   }
 };
@@ -84,13 +82,12 @@ Dag reduce(const PlainDag& plain) {
       bool first = true;
       for (uint64_t todo = masks.to_min[m]; todo; todo &= todo - 1) {
         const unsigned g = unsigned(std::countr_zero(todo));
-        const uint8_t gm = min_mask;
         key.clear();
-        key.push_back(char32_t(gm));
+        key.push_back(char32_t(min_mask));
         if (!leaf) {
           const unsigned ginv = inverse(g);
           for (unsigned s2 = 0; s2 < 8; ++s2) {
-            if (!(gm >> s2 & 1u)) continue;
+            if (!(min_mask >> s2 & 1u)) continue;
             const unsigned s = apply_slot(ginv, s2);
             key.push_back(char32_t(kid_id[s]));
             key.push_back(char32_t(reduce(compose(g, kid_tag[s]), kid_stab[s])));
