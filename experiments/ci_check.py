@@ -17,13 +17,18 @@ repeated after a warm-up, interleaved frames after a warm-up frame; interference
 adds time) over the fastest calibration. Where both runs recorded CPU time (`cpu_raw_s`,
 `frame_cpu_seconds`, `calibration_cpu_raw_s`), CPU time is compared: it leaves out the
 time other processes had the cores, so load beside the sweep cancels far better than in
-wall time. A figure fails when its ratio to the baseline's is more than the tolerance
-(default 1.5x: a 2x slowdown fails), or when that ratio is more than the tolerance above
-the median ratio of all the stages of the run: load on the machine (cache and memory
-contention, page faults) inflates every stage's CPU time together, by up to ~40 % on a
-busy 2-core machine, while the calibration moves less; against the other stages, a slowdown
-of one stage stands out whatever the load. The trace time of each format over SVDAG's, from
-interleaved frames, is shown for information.
+wall time. Each figure's ratio to the baseline's (now/baseline) is set against the run's machine
+factor, the lower quartile of those ratios over all the stages: a stage fails when its
+ratio is more than the tolerance (default 1.5x: a 2x slowdown fails) above the machine
+factor, and the whole run fails when the machine factor itself is more than
+UNIFORM_TOLERANCE (1.9x: every stage twice as slow against the calibration fails). Why two
+limits: the calibration does not track the stages from one machine (or one machine state)
+to another: a CI run on a clean machine had every stage at 1.31-1.56x its baseline ratio,
+and runs on a machine after hours of 10 GB builds at 1.3-2.2x, with unchanged code, while
+within each run the stages stayed within 1.3x of each other. A slowdown of code that some
+stages share (the traversal: three trace stages; the encoders: six) leaves at least a
+quarter of the stages untouched, so the lower quartile still reads the machine and each
+slowed stage stands out against it.
 
 usage: ci_check.py BASELINE_DIR NEW_DIR [--tolerance 1.5] [--update]
 """
@@ -35,6 +40,14 @@ import statistics
 import sys
 
 TOLERANCE = 1.5
+UNIFORM_TOLERANCE = 1.9
+
+
+def machine_factor(ratios):
+    """The lower quartile of the stages' now/baseline ratios (1 where there are too few to
+    tell the machine from the stages)."""
+    xs = sorted(ratios)
+    return xs[len(xs) // 4] if len(xs) >= 4 else 1.0
 
 
 def reads_matching(c):
@@ -208,20 +221,26 @@ def check(base, new, tol, out=print):
             out("| " + " | ".join(r) + " |")
     figs, cpu = stage_figures(base, new)
     clock = "CPU time" if cpu else "wall time (a run without CPU times)"
+    drift = machine_factor(nv / bv for bv, nv, _ in figs.values())
     out(f"\nSpeed per stage: {clock} summed over the stage's items (fastest repeat each) over the "
-        f"fastest calibration of the same run; more than {tol:.2f}x the baseline's fails:")
-    out("| stage | items | baseline | now | now/baseline | over the stages' median | |\n"
+        f"fastest calibration of the same run. Machine factor (lower quartile of now/baseline over "
+        f"the stages): {drift:.2f}; a stage more than {tol:.2f}x above it fails, and so does the run "
+        f"if the factor is over {UNIFORM_TOLERANCE:.2f}:")
+    out("| stage | items | baseline | now | now/baseline | over the machine factor | |\n"
         "|---|---:|---:|---:|---:|---:|---|")
     order = {"voxelize": 0, "reduce": 1, "encode": 2, "trace": 3}
-    drift = statistics.median(nv / bv for bv, nv, _ in figs.values()) if len(figs) >= 4 else 1.0
     for f in sorted(figs, key=lambda f: (order[f[0]],) + f[1:]):
         bv, nv, k = figs[f]
         rel = nv / bv
-        bad = rel > tol or rel / drift > tol
+        bad = rel / drift > tol
         out(f"| {fig_name(f)} | {k} | {bv:.4g} | {nv:.4g} | {rel:.2f} | {rel / drift:.2f} | {'FAIL' if bad else 'ok'} |")
         if bad:
             failures.append(f"{fig_name(f)} takes {rel:.2f}x the baseline's time relative to the calibration, "
-                            f"{rel / drift:.2f}x relative to the run's other stages")
+                            f"{rel / drift:.2f}x the machine factor of the run's stages")
+    if drift > UNIFORM_TOLERANCE:
+        failures.append(f"every stage is slower: the machine factor (lower quartile of the stages' "
+                        f"now/baseline ratios, relative to the calibration) is {drift:.2f}x, over "
+                        f"{UNIFORM_TOLERANCE:.2f}x")
     if not figs:
         failures.append("no speed figure could be compared (no calibration or no timed stage in common)")
     bt, nt = trace_ratios(base), trace_ratios(new)
@@ -260,7 +279,8 @@ def main(argv):
         for f in failures[:50]:
             print("  - " + f)
         return 1
-    print(f"\nci_check: {len(base)} baseline runs reproduced exactly; every stage within {tol:.2f}x")
+    print(f"\nci_check: {len(base)} baseline runs reproduced exactly; every stage within {tol:.2f}x of the "
+          f"machine factor, itself within {UNIFORM_TOLERANCE:.2f}x")
     return 0
 
 

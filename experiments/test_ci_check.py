@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Tests of experiments/ci_check.py on a real CI run: the committed baseline records
 (results/baseline/ci, `build/ssvdag sweep experiments/ci.json`). The run compared with
-itself passes; with the recorded times of any single stage doubled (each stage in turn:
+itself passes, and so does the run with every stage slowed by calibration drift between
+machines; with the recorded times of any single stage doubled (each stage in turn:
 voxelize, reduce per matching, encode per format, trace per format) it fails, naming that
-stage and no other.
+stage and no other; with every stage doubled, it fails on the run's machine factor.
 
     python3 experiments/test_ci_check.py
 """
@@ -84,14 +85,43 @@ class CiCheckTest(unittest.TestCase):
                 self.assertIn(ci_check.fig_name(fig) + " takes 2.00x", failures[0])
 
     def test_everything_twice_as_slow_fails(self):
-        # A slowdown of code every stage shares: no stage stands out from the others, each
-        # is twice its ratio to the calibration.
+        # A slowdown of code every stage shares: no stage stands out from the others, the
+        # machine factor (each stage twice its ratio to the calibration) is what fails.
         figs = ci_check.stage_figures(self.base, self.base)[0]
         new = self.base
         for fig in figs:
             new = slow_down(new, fig)
         failures, text = self.check(new)
-        self.assertEqual(len(failures), len(figs), text)
+        self.assertEqual(len(failures), 1, text)
+        self.assertIn("machine factor", failures[0])
+        self.assertIn("2.00x", failures[0])
+
+    def test_a_slowdown_of_code_many_stages_share_fails_each_of_them(self):
+        # The encoders (finish_encode: half the stages) or the traversal (every trace stage)
+        # slow down together and each fails, the other stages still reading the machine.
+        figs = sorted(ci_check.stage_figures(self.base, self.base)[0])
+        for kind in ("encode", "trace"):
+            shared = [f for f in figs if f[0] == kind]
+            self.assertGreaterEqual(len(shared), 3)
+            new = self.base
+            for fig in shared:
+                new = slow_down(new, fig)
+            failures, text = self.check(new)
+            self.assertEqual(len(failures), len(shared), text)
+            for fig, failure in zip(sorted(shared, key=ci_check.fig_name), sorted(failures)):
+                self.assertTrue(failure.startswith(ci_check.fig_name(fig) + " takes 2.00x"), text)
+
+    def test_calibration_drift_between_machines_passes(self):
+        # What a CI run on another machine recorded with unchanged code: every stage 1.31-1.56x
+        # its baseline ratio to the calibration, and 1.3-1.8x on a machine worn by hours of
+        # large builds; neither is a slowdown of the code.
+        figs = sorted(ci_check.stage_figures(self.base, self.base)[0])
+        for lo, hi in ((1.31, 1.56), (1.45, 1.85)):
+            new = self.base
+            for i, fig in enumerate(figs):
+                new = slow_down(new, fig, lo + (hi - lo) * i / (len(figs) - 1))
+            failures, text = self.check(new)
+            self.assertEqual(failures, [], text)
 
     def test_a_loaded_machine_passes_and_a_slow_stage_on_it_fails(self):
         # Load inflates every stage's CPU time together (here by 40 %, the calibration not):
