@@ -7,6 +7,7 @@
 
 #include "builders/reduce/symmetry.h"
 #include "common/errors.h"
+#include "common/id_table.h"
 
 namespace ssv {
 
@@ -61,86 +62,46 @@ uint64_t DagCommon::brick_bits(uint32_t id) const {
 
 namespace {
 
-uint64_t hash_words(const uint32_t* w, size_t n) {
-  uint64_t h = 0x243F6A8885A308D3ull ^ n;
-  for (size_t i = 0; i < n; ++i) {
-    h = (h ^ w[i]) * 0x9E3779B97F4A7C15ull;
-    h ^= h >> 29;
-  }
-  h *= 0xBF58476D1CE4E5B9ull;
-  return h ^ (h >> 31);
-}
-
-// Open-addressing hash-cons table over the records of one DagLevel, which holds every
-// record of the level. A slot holds 32 hash bits (which also pick the home slot) and
-// id + 1, so most mismatches never touch the records. Growing frees the old slots first
-// and rehashes the level's records, so a table never has two copies alive, and the load
-// may reach 3/4: at 256K^3 the tables are the builder's largest part after the graphs.
+// Hash-cons table over the records of one DagLevel, which holds every record of the
+// level (common/id_table.h): at 256K^3 the tables are the builder's largest part after
+// the graphs.
 class NodeTable {
- public:
-  NodeTable() : slots_(1024, 0) {}
+  static auto same(const DagLevel& level, const uint32_t* key, size_t n) {
+    return [&level, key, n](uint32_t id) {
+      const uint32_t* rec = level.words.data() + level.first[id];
+      // Records of one level with equal headers have equal lengths.
+      return rec[0] == key[0] && std::memcmp(rec, key, n * sizeof(uint32_t)) == 0;
+    };
+  }
 
+ public:
   // The id of the record key[0..n) in `level`, appending it when new.
   uint32_t intern(DagLevel& level, const uint32_t* key, size_t n, uint8_t stab, bool store_stab) {
-    const uint32_t h = hash32(key, n);
-    size_t i;
-    if (const int64_t id = probe(level, key, n, h, &i); id >= 0) return uint32_t(id);
+    const IdTable::Probe p = table_.find(hash_words(key, n), same(level, key, n));
+    if (p.id >= 0) return uint32_t(p.id);
     if (level.first.size() >= 0xFFFFFFFEu || level.words.size() + n > 0xFFFFFFFFu)
       throw LimitError("a DAG level exceeds 2^32 nodes or words");
     const uint32_t id = uint32_t(level.first.size());
     level.first.push_back(uint32_t(level.words.size()));
     level.words.insert(level.words.end(), key, key + n);
     if (store_stab) level.stabilizer.push_back(stab);
-    slots_[i] = uint64_t(h) << 32 | (uint64_t(id) + 1);
-    if (++count_ * 4 > slots_.size() * 3) grow(level);
+    // Every record is a header word and one word per child in its mask.
+    table_.add(p, id, [&level](uint32_t i) {
+      const uint32_t* rec = level.words.data() + level.first[i];
+      return hash_words(rec, 1 + size_t(std::popcount(rec[0] & 0xFFu)));
+    });
     return id;
   }
 
-  uint64_t bytes() const { return slots_.capacity() * sizeof(uint64_t); }
+  uint64_t bytes() const { return table_.bytes(); }
 
   // The id of the record key[0..n) in `level`, or -1 when it is not there.
   int64_t find(const DagLevel& level, const uint32_t* key, size_t n) const {
-    size_t i;
-    return probe(level, key, n, hash32(key, n), &i);
+    return table_.find(hash_words(key, n), same(level, key, n)).id;
   }
 
  private:
-  static uint32_t hash32(const uint32_t* key, size_t n) { return uint32_t(hash_words(key, n) >> 32); }
-
-  // Full record comparison behind the 32 hash bits: a hash collision never merges.
-  int64_t probe(const DagLevel& level, const uint32_t* key, size_t n, uint32_t h, size_t* slot) const {
-    const size_t mask = slots_.size() - 1;
-    size_t i = h & mask;
-    for (;; i = (i + 1) & mask) {
-      const uint64_t e = slots_[i];
-      if (e == 0) break;
-      if (uint32_t(e >> 32) != h) continue;
-      const uint32_t id = uint32_t(e) - 1;
-      const uint32_t* rec = level.words.data() + level.first[id];
-      // Records of one level with equal headers have equal lengths.
-      if (rec[0] == key[0] && std::memcmp(rec, key, n * sizeof(uint32_t)) == 0) return id;
-    }
-    *slot = i;
-    return -1;
-  }
-
-  // Every record is a header word and one word per child in its mask.
-  void grow(const DagLevel& level) {
-    const size_t size = slots_.size() * 2;
-    slots_ = PodVector<uint64_t>();
-    slots_.assign(size, 0);
-    const size_t mask = size - 1;
-    for (uint32_t id = 0; id < level.size(); ++id) {
-      const uint32_t* rec = level.words.data() + level.first[id];
-      const uint32_t h = hash32(rec, 1 + size_t(std::popcount(rec[0] & 0xFFu)));
-      size_t i = h & mask;
-      while (slots_[i]) i = (i + 1) & mask;
-      slots_[i] = uint64_t(h) << 32 | (uint64_t(id) + 1);
-    }
-  }
-
-  PodVector<uint64_t> slots_;
-  size_t count_ = 0;
+  IdTable table_;
 };
 
 // Bricks (level L-2 nodes) are the most numerous nodes by far. Their identity is the raw

@@ -2,18 +2,42 @@
 
 #include <algorithm>
 #include <bit>
-#include <string>
-#include <unordered_map>
-
+#include "common/id_table.h"
 #include "structures/cube48/cube48_group.h"
 
 namespace ssv::cube48 {
 namespace {
 
-// A node's key under one transform: its mask, then (child id, reduced tag) per present
-// slot, as bytes for hashing. Keys of one level compare lexicographically; the smallest
-// over the 48 transforms is the orbit's canonical form.
-using Key = std::u32string;
+// A node's key under one transform: its mask, then child id << 8 | reduced tag per
+// present slot. The keys compared for one node share the mask (only the transforms that
+// give the smallest mask are tried), so they compare lexicographically by (id, tag) per
+// slot; the smallest over the 48 transforms is the orbit's canonical form. The table holds
+// no keys: it compares with the level's own node arrays.
+struct Key {
+  uint8_t mask = 0;
+  uint8_t n = 0;
+  uint64_t kid[8] = {};
+  bool operator<(const Key& o) const {
+    for (unsigned i = 0; i < n; ++i)
+      if (kid[i] != o.kid[i]) return kid[i] < o.kid[i];
+    return false;
+  }
+  bool operator==(const Key& o) const {
+    for (unsigned i = 0; i < n; ++i)
+      if (kid[i] != o.kid[i]) return false;
+    return true;
+  }
+  uint64_t hash() const { return hash_words(kid, n) ^ uint64_t(mask) * 0x9E3779B97F4A7C15ull; }
+};
+
+// Node id's key as the reducer built it (level L-1: the mask alone).
+Key stored_key(const Level& lv, uint32_t id, bool leaf) {
+  Key k;
+  k.mask = lv.mask[id];
+  k.n = leaf ? 0 : uint8_t(std::popcount(unsigned(k.mask)));
+  for (unsigned i = 0; i < k.n; ++i) k.kid[i] = uint64_t(lv.child[lv.first[id] + i]) << 8 | lv.tag[lv.first[id] + i];
+  return k;
+}
 
 struct Ref {
   uint32_t id;
@@ -54,7 +78,7 @@ Dag reduce(const PlainDag& plain) {
   for (int l = L - 1; l >= 0; --l) {
     const DagLevel& pl = plain.level(l);
     Level& lv = out.levels[size_t(l)];
-    std::unordered_map<Key, uint32_t> ids;
+    IdTable ids;
     std::vector<Ref> here(pl.size());
     const bool leaf = l == L - 1;
     Key best, key;
@@ -79,18 +103,18 @@ Dag reduce(const PlainDag& plain) {
       // A key starts with the transformed mask, so only the transforms that give the
       // smallest mask can give the smallest key: the others are not built.
       const uint8_t min_mask = masks.min_image[m];
+      key.mask = min_mask;
+      key.n = leaf ? 0 : uint8_t(std::popcount(unsigned(min_mask)));
       bool first = true;
       for (uint64_t todo = masks.to_min[m]; todo; todo &= todo - 1) {
         const unsigned g = unsigned(std::countr_zero(todo));
-        key.clear();
-        key.push_back(char32_t(min_mask));
         if (!leaf) {
           const unsigned ginv = inverse(g);
+          unsigned k = 0;
           for (unsigned s2 = 0; s2 < 8; ++s2) {
             if (!(min_mask >> s2 & 1u)) continue;
             const unsigned s = apply_slot(ginv, s2);
-            key.push_back(char32_t(kid_id[s]));
-            key.push_back(char32_t(reduce(compose(g, kid_tag[s]), kid_stab[s])));
+            key.kid[k++] = uint64_t(kid_id[s]) << 8 | reduce(compose(g, kid_tag[s]), kid_stab[s]);
           }
         }
         if (first || key < best) {
@@ -102,21 +126,30 @@ Dag reduce(const PlainDag& plain) {
         }
       }
       const unsigned g0 = unsigned(std::countr_zero(at_best));
-      auto [it, fresh] = ids.try_emplace(best, uint32_t(lv.size()));
-      if (fresh) {
-        lv.mask.push_back(uint8_t(best[0]));
+      const IdTable::Probe p = ids.find(best.hash(), [&](uint32_t id) {
+        if (lv.mask[id] != best.mask) return false;
+        const uint32_t f = lv.first[id];
+        for (unsigned i = 0; i < best.n; ++i)
+          if ((uint64_t(lv.child[f + i]) << 8 | lv.tag[f + i]) != best.kid[i]) return false;
+        return true;
+      });
+      uint32_t id = uint32_t(p.id);
+      if (p.id < 0) {
+        id = uint32_t(lv.size());
+        lv.mask.push_back(best.mask);
         lv.first.push_back(uint32_t(lv.child.size()));
-        for (size_t i = 1; i + 1 < best.size(); i += 2) {
-          lv.child.push_back(best[i]);
-          lv.tag.push_back(uint8_t(best[i + 1]));
+        for (unsigned i = 0; i < best.n; ++i) {
+          lv.child.push_back(uint32_t(best.kid[i] >> 8));
+          lv.tag.push_back(uint8_t(best.kid[i]));
         }
         // g(N) = C for every g in at_best, so g o g0^-1 maps C to itself.
         uint64_t stab = 0;
         for (unsigned g = 0; g < kCount; ++g)
           if (at_best >> g & 1u) stab |= uint64_t(1) << compose(g, inverse(g0));
         lv.stabiliser.push_back(stab);
+        ids.add(p, id, [&lv, leaf](uint32_t i) { return stored_key(lv, i, leaf).hash(); });
       }
-      here[n] = {it->second, uint8_t(inverse(g0))};
+      here[n] = {id, uint8_t(inverse(g0))};
     }
     below = std::move(here);
   }

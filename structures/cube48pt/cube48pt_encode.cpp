@@ -34,25 +34,35 @@ uint64_t brick_of(const Dag& dag, uint32_t id) {
 
 // A level's distinct (child, transform) pairs: keys sorted (child << 6 | transform), and
 // each one's table position when they are ranked most referenced first, ties by key.
+// by_child[c] .. by_child[c + 1]: child c's keys (at most 48), so a pointer's rank is found
+// without a search over the level.
 struct Pairs {
   std::vector<uint64_t> key, count;  // by key
   std::vector<uint64_t> rank;        // by key: position in the ranking
   std::vector<uint64_t> ranked;      // counts in ranking order
+  std::vector<uint32_t> by_child;
   uint64_t rank_of(uint64_t k) const {
-    return rank[size_t(std::lower_bound(key.begin(), key.end(), k) - key.begin())];
+    const uint64_t c = k >> 6;
+    for (uint32_t i = by_child[c]; i < by_child[c + 1]; ++i)
+      if (key[i] == k) return rank[i];
+    throw Error("cube48pt: a pointer missing from its level's pairs");
   }
 };
 
-Pairs pairs_of(std::vector<uint64_t> keys) {
+// keys: the level's pointers (child << 6 | transform) to children 0 .. children - 1.
+Pairs pairs_of(std::vector<uint64_t> keys, size_t children) {
   std::sort(keys.begin(), keys.end());
   Pairs p;
+  p.by_child.assign(children + 1, 0);
   for (size_t i = 0; i < keys.size();) {
     size_t j = i;
     while (j < keys.size() && keys[j] == keys[i]) ++j;
     p.key.push_back(keys[i]);
     p.count.push_back(j - i);
+    ++p.by_child[size_t(keys[i] >> 6) + 1];
     i = j;
   }
+  for (size_t c = 0; c < children; ++c) p.by_child[c + 1] += p.by_child[c];
   std::vector<uint64_t> order(p.key.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](uint64_t a, uint64_t b) { return p.count[a] != p.count[b] ? p.count[a] > p.count[b] : a < b; });
@@ -229,14 +239,14 @@ Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
         if (first) run_bits += 2 + o;
         else deltas.push_back(delta);
       });
-    pairs[size_t(l)] = pairs_of(std::move(keys));
+    pairs[size_t(l)] = pairs_of(std::move(keys), dag.levels[size_t(l) + 1].size());
     LevelCode& c = code[size_t(l)];
     c = choose_code(pairs[size_t(l)].ranked, lv.size(), o, 2, coded);
     c.delta_bits = choose_delta_bits(deltas, o);
     for (uint64_t d : deltas) run_bits += 2 + (d < uint64_t(1) << c.delta_bits ? c.delta_bits : 6 + o);
     c.bits += run_bits;
     if (coded) {
-      Pairs p3 = pairs_of(std::move(all));
+      Pairs p3 = pairs_of(std::move(all), dag.levels[size_t(l) + 1].size());
       const LevelCode t3 = choose_code(p3.ranked, lv.size(), o, 3, coded);
       if (t3.bits < c.bits) {
         c = t3;
