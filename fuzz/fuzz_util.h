@@ -31,11 +31,14 @@ void expect_clear_outcome(F&& f) {
 // Writes the input to this process's own temporary file `name` (for readers that take a
 // path); the folder is removed at exit.
 inline std::filesystem::path temp_file(const std::string& name, const uint8_t* data, size_t size) {
-  static const std::filesystem::path dir = [] {
+  // On the heap and never destroyed: the exit handler is registered before the path is
+  // constructed, so it would run after a static path's destructor (CI's fuzz run found
+  // the use after free).
+  static const std::filesystem::path& dir = *[] {
     const char* t = std::getenv("TMPDIR");
-    std::filesystem::path d = std::filesystem::path(t && *t ? t : "/tmp") /
-                              ("ssvdag-fuzz-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(d);
+    auto* d = new std::filesystem::path(std::filesystem::path(t && *t ? t : "/tmp") /
+                                        ("ssvdag-fuzz-" + std::to_string(::getpid())));
+    std::filesystem::create_directories(*d);
     std::atexit([] {
       std::error_code ec;
       std::filesystem::remove_all(dir, ec);
