@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <bit>
+
+#include "common/errors.h"
 #include "common/id_table.h"
 #include "structures/cube48/cube48_group.h"
 
@@ -135,6 +137,8 @@ Dag reduce(const PlainDag& plain) {
       });
       uint32_t id = uint32_t(p.id);
       if (p.id < 0) {
+        if (lv.size() >= 0xFFFFFFFEu || lv.child.size() + best.n > 0xFFFFFFFFu)
+          throw LimitError("cube48: a level exceeds 2^32 nodes or pointers");
         id = uint32_t(lv.size());
         lv.mask.push_back(best.mask);
         lv.first.push_back(uint32_t(lv.child.size()));
