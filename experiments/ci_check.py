@@ -17,18 +17,18 @@ repeated after a warm-up, interleaved frames after a warm-up frame; interference
 adds time) over the fastest calibration. Where both runs recorded CPU time (`cpu_raw_s`,
 `frame_cpu_seconds`, `calibration_cpu_raw_s`), CPU time is compared: it leaves out the
 time other processes had the cores, so load beside the sweep cancels far better than in
-wall time. Each figure's ratio to the baseline's (now/baseline) is set against the run's machine
-factor, the lower quartile of those ratios over all the stages: a stage fails when its
-ratio is more than the tolerance (default 1.5x: a 2x slowdown fails) above the machine
+wall time. Each figure's ratio to the baseline's (now/baseline) is set against the run's
+machine factor, the lower quartile of those ratios over all the stages: a stage fails when
+its ratio is more than the tolerance (default 1.5x: a 2x slowdown fails) above the machine
 factor, and the whole run fails when the machine factor itself is more than
 UNIFORM_TOLERANCE (1.9x: every stage twice as slow against the calibration fails). Why two
 limits: the calibration does not track the stages from one machine (or one machine state)
-to another: a CI run on a clean machine had every stage at 1.31-1.56x its baseline ratio,
-and runs on a machine after hours of 10 GB builds at 1.3-2.2x, with unchanged code, while
-within each run the stages stayed within 1.3x of each other. A slowdown of code that some
-stages share (the traversal: three trace stages; the encoders: six) leaves at least a
-quarter of the stages untouched, so the lower quartile still reads the machine and each
-slowed stage stands out against it.
+to another: CI's run of 2026-12-21 (another machine) had every stage at 1.31-1.56x its
+baseline ratio, and runs on a machine after hours of 10 GB builds at 1.3-2.2x, with
+unchanged code, while within each run the stages stayed within 1.3x of each other. A
+slowdown of code that some stages share (the traversal: three trace stages; the encoders:
+six) leaves at least a quarter of the stages untouched, so the lower quartile still reads
+the machine and each slowed stage stands out against it.
 
 usage: ci_check.py BASELINE_DIR NEW_DIR [--tolerance 1.5] [--update]
 """
