@@ -32,8 +32,8 @@ void expect_clear_outcome(F&& f) {
 // path); the folder is removed at exit.
 inline std::filesystem::path temp_file(const std::string& name, const uint8_t* data, size_t size) {
   // On the heap and never destroyed: the exit handler is registered before the path is
-  // constructed, so it would run after a static path's destructor (CI's fuzz run found
-  // the use after free).
+  // constructed, so it would run after a static path's destructor (scripts/fuzz.sh found
+  // the use after free when libFuzzer ended through exit()).
   static const std::filesystem::path& dir = *[] {
     const char* t = std::getenv("TMPDIR");
     auto* d = new std::filesystem::path(std::filesystem::path(t && *t ? t : "/tmp") /
