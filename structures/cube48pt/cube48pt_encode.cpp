@@ -145,8 +145,7 @@ unsigned choose_delta_bits(const std::vector<uint64_t>& deltas, unsigned offset_
   return best;
 }
 
-Structure encode(const Dag& graph, const EncodeInput& in, bool coded) {
-  Dag dag = graph;
+Structure encode(Dag dag, const EncodeInput& in, bool coded) {
   const int L = int(dag.levels.size());
   if (L < 2) throw UsageError("cube48pt: at least 2 levels");
   const int leaf = L - 2, n = L - 1;

@@ -32,8 +32,9 @@ LevelCode choose_code(const std::vector<uint64_t>& f, uint64_t nodes, unsigned o
 unsigned choose_delta_bits(const std::vector<uint64_t>& deltas, unsigned offset_bits);
 
 // `coded` off: no tables and no runs, every pointer direct (the tests' reference for
-// what the frequency code saves).
-Structure encode(const cube48::Dag& dag, const EncodeInput& in, bool coded = true);
+// what the frequency code saves). The graph is taken by value: the encoder rewrites it
+// (reframes singly referenced nodes), so a caller done with it moves it in.
+Structure encode(cube48::Dag dag, const EncodeInput& in, bool coded = true);
 // Throws FormatError unless the descriptors, every reachable pointer, table index and
 // transform are in range and the node counts per level are the recorded ones.
 void validate(const Structure& s);
