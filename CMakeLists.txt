@@ -148,6 +148,9 @@ if(SSVDAG_BUILD_TESTS)
     add_test(NAME report_py COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/experiments/test_report.py)
     # The CI guard (experiments/ci_check.py) on the committed CI baseline: any stage x2 fails.
     add_test(NAME ci_check_py COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/experiments/test_ci_check.py)
+    # The translation count (experiments/translation_potential.py) on hand-made grids and a real cube48 file.
+    add_test(NAME translation_potential_py COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/experiments/test_translation_potential.py)
+    set_tests_properties(translation_potential_py PROPERTIES ENVIRONMENT "SSVDAG_EXE=$<TARGET_FILE:ssvdag>")
   endif()
   # Command-line tests drive the real executable.
   add_dependencies(ssvdag_tests ssvdag)
