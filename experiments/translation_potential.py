@@ -28,20 +28,28 @@ import sys
 import numpy as np
 
 CUBE48_FORMAT = 7
+CUBE48PT_FORMAT = 8
 PERMS = [(0, 1, 2), (0, 2, 1), (1, 0, 2), (1, 2, 0), (2, 0, 1), (2, 1, 0)]
 
 
-def read_cube48(path):
-    """(levels L, nodes per level, buffer as 32-bit words) of a cube48 structure file."""
+def read_structure(path, want, name):
+    """(levels L, nodes per level, data bytes, buffer as 32-bit words) of a structure file
+    (structures/structure_file.h) of format code `want`."""
     d = open(path, "rb").read()
     if len(d) < 88 or d[:8] != b"SSVDAGS\0":
         raise ValueError(f"{path}: not a structure file")
     fmt, L = struct.unpack_from("<II", d, 12)
-    if fmt != CUBE48_FORMAT:
-        raise ValueError(f"{path}: format {fmt}, not cube48 ({CUBE48_FORMAT})")
-    W = struct.unpack_from("<Q", d, 72)[0]
+    if fmt != want:
+        raise ValueError(f"{path}: format {fmt}, not {name} ({want})")
+    data_bytes, W = struct.unpack_from("<QQ", d, 64)
     npl = struct.unpack_from(f"<{L}Q", d, 80)
     buf = np.frombuffer(d, dtype="<u4", count=W, offset=80 + 8 * L)
+    return L, npl, int(data_bytes), buf
+
+
+def read_cube48(path):
+    """(levels L, nodes per level, buffer as 32-bit words) of a cube48 structure file."""
+    L, npl, _, buf = read_structure(path, CUBE48_FORMAT, "cube48")
     return L, npl, buf
 
 
@@ -168,15 +176,11 @@ def nodes8(L, npl, buf, bricks):
 def read_cube48pt_bits(path, L):
     """(bits of the 8^3 level's nodes, data bytes) of a cube48pt file of L levels
     (cube48pt_layout.h: level descriptors d0, d1)."""
-    d = open(path, "rb").read()
-    fmt, levels = struct.unpack_from("<II", d, 12)
-    if fmt != 8 or levels != L:
-        raise ValueError(f"{path}: not a cube48pt file of {L} levels")
-    data_bytes = struct.unpack_from("<Q", d, 64)[0]
-    W = struct.unpack_from("<Q", d, 72)[0]
-    buf = np.frombuffer(d, dtype="<u4", count=W, offset=80 + 8 * L)
+    levels, _, data_bytes, buf = read_structure(path, CUBE48PT_FORMAT, "a cube48pt file")
+    if levels != L:
+        raise ValueError(f"{path}: {levels} levels, not a cube48pt file of {L} levels")
     lv = int(buf[0]) - 2
-    return int(buf[3 + 4 * lv]) - int(buf[2 + 4 * lv]), int(data_bytes)
+    return int(buf[3 + 4 * lv]) - int(buf[2 + 4 * lv]), data_bytes
 
 
 def main(argv=None):
