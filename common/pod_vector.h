@@ -6,12 +6,17 @@
 // copy nor a transient, and untouched capacity is never resident.
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <initializer_list>
 #include <new>
 #include <type_traits>
 #include <utility>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace ssv {
 
@@ -102,6 +107,21 @@ class PodVector {
     if (!q) throw std::bad_alloc();
     p_ = static_cast<T*>(q);
     cap_ = n;
+    advise_huge_pages();
+  }
+
+  // The hash tables and levels are probed at random: with 4 KiB pages nearly every probe
+  // of a multi-GiB array misses the TLB. Where transparent huge pages are "madvise"
+  // (Debian's default), large blocks ask for them; a hint only, which the kernel may
+  // ignore, and glibc's mremap growth keeps the mapping's flag.
+  void advise_huge_pages() {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    constexpr size_t kMin = size_t{8} << 20, kHuge = size_t{2} << 20;
+    if (cap_ * sizeof(T) < kMin) return;
+    const uintptr_t a = (reinterpret_cast<uintptr_t>(p_) + kHuge - 1) & ~(kHuge - 1);
+    const uintptr_t b = (reinterpret_cast<uintptr_t>(p_) + cap_ * sizeof(T)) & ~(kHuge - 1);
+    if (b > a) madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);
+#endif
   }
 
   T* p_ = nullptr;

@@ -109,7 +109,9 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
   nlohmann::json memory = nlohmann::json::array({memory_mark("read")});
 
   t = Clock::now();
-  Reducer reducer(reduce_options_for(cfg.request, cfg.levels));
+  ReduceOptions ropt = reduce_options_for(cfg.request, cfg.levels);
+  ropt.threads = cfg.threads;
+  Reducer reducer(ropt);
   double t_sink = 0;
   uint64_t voxels_so_far = 0;
   Progress progress(cfg.progress);
@@ -141,6 +143,7 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
   nlohmann::json reducer_bytes = nlohmann::json::object();
   for (const auto& [part, bytes] : reducer.memory_use()) reducer_bytes[part] = bytes;
   t = Clock::now();
+  const bool reducer_threaded = reducer.threaded();
   Reducer::Result red = reducer.finish();
   const double t_reduce = t_sink + seconds_since(t);
   progress.done();
@@ -202,6 +205,10 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
                     {"encode", t_encode},
                     {"total", seconds_since(t_all) - t_out}};
   j["throughput_voxels_per_s"] = double(red.svo.voxels) / std::max(1e-9, seconds_since(t_all) - t_out);
+  // With two or more threads the reflective graph is reduced on a thread of its own
+  // beside the voxelizer: "reduce" above is then the time the reduction kept the stream's
+  // consumer (and finish) busy, and this is the CPU time of that reducer thread.
+  j["reducer"] = {{"threaded", reducer_threaded}, {"worker_cpu_s", reducer.worker_cpu_seconds()}};
   j["memory_by_stage"] = memory;
   j["reducer_bytes"] = reducer_bytes;  // before the reducer's finish
   j["peak_rss_bytes"] = peak_rss_bytes();

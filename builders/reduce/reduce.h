@@ -50,6 +50,10 @@ struct ReduceOptions {
   bool svo_stream = false;                // keep the pointerless SVO bytes
   SpillOptions svo_spill;                 // where and when those bytes leave memory
   bool tree = false;                      // also keep the unmerged tree (pointer-SVO baseline)
+  // 2 or more: the reflective graph and the tree are reduced on a thread of their own,
+  // beside the plain graph and the SVO on the caller's. Each builder sees the same brick
+  // stream in the same order, so the graphs are identical to a one-thread reduction.
+  int threads = 1;
 };
 
 class Reducer {
@@ -77,10 +81,16 @@ class Reducer {
   // was consumed.
   Result finish();
 
+  // CPU seconds of the reducer's own thread (0 with one thread), complete after finish():
+  // a stage's CPU time counts it beside the caller's.
+  double worker_cpu_seconds() const { return worker_cpu_s_; }
+  bool threaded() const { return worker_ != nullptr; }
+
  private:
   template <bool Sym>
   class Builder;
   class SvoCounter;
+  class Worker;
   // Closes a builder and moves its levels into the graph type only the reducer can make.
   template <bool Sym>
   static Dag<Sym> take(Builder<Sym>& b, Matching m);
@@ -89,6 +99,8 @@ class Reducer {
   std::unique_ptr<Builder<true>> sym_;
   std::unique_ptr<Builder<false>> tree_;
   std::unique_ptr<SvoCounter> svo_;
+  std::unique_ptr<Worker> worker_;  // runs sym_ and tree_ when threaded
+  double worker_cpu_s_ = 0;
   uint64_t last_code_ = 0;
   bool any_ = false;
 };

@@ -4,6 +4,7 @@
 
 #include "builders/reduce/symmetry.h"
 #include "common/errors.h"
+#include "common/morton.h"
 #include "tests/test_grids.h"
 
 namespace ssv {
@@ -100,6 +101,75 @@ TEST(Reduce, RejectsUnsortedAndEmptyStreams) {
   EXPECT_THROW(r.consume(b), UsageError);
   Reducer empty(o);
   EXPECT_THROW(empty.finish(), InputError);
+}
+
+// Every level's records, stabilisers and reference counts, and the root.
+void expect_same_graph(const DagCommon& a, const DagCommon& b, const std::string& what) {
+  ASSERT_EQ(a.levels(), b.levels()) << what;
+  EXPECT_EQ(a.root().id, b.root().id) << what;
+  EXPECT_EQ(a.root().tag, b.root().tag) << what;
+  for (int l = 0; l < a.levels(); ++l) {
+    EXPECT_TRUE(a.level(l).words == b.level(l).words) << what << " level " << l;
+    EXPECT_TRUE(a.level(l).first == b.level(l).first) << what << " level " << l;
+    EXPECT_TRUE(a.level(l).stabilizer == b.level(l).stabilizer) << what << " level " << l;
+    EXPECT_TRUE(a.level(l).refs == b.level(l).refs) << what << " level " << l;
+  }
+}
+
+TEST(Reduce, ThreadedReductionGivesTheSameGraphs) {
+  // Enough bricks for many hand-overs to the reducer's thread (a batch is 2^16 bricks),
+  // fed in slices of one brick up to several batches.
+  const int levels = 10;
+  test::SplitMix rng{42};
+  std::vector<uint64_t> codes;
+  const uint32_t n = 1u << levels;
+  for (int i = 0; i < 600000; ++i) {
+    const uint32_t x = rng.below(n), y = rng.below(n);
+    codes.push_back(morton_encode(x, y, (x * 7 + y * 3) % n));   // a surface: shared bricks
+    codes.push_back(morton_encode(x, y, rng.below(n)));          // and noise
+  }
+  const auto bricks = test::to_bricks(codes);
+  ASSERT_GT(bricks.size(), size_t{3} << 16);
+  for (Matching m : {Matching::kExact, Matching::kPaper, Matching::kSymvox}) {
+    auto run = [&](int threads) {
+      ReduceOptions o;
+      o.levels = levels;
+      o.sym_matching = m;
+      o.svo_stream = true;
+      o.tree = true;
+      o.threads = threads;
+      Reducer r(o);
+      EXPECT_EQ(r.threaded(), threads > 1);
+      for (size_t i = 0, k = 1; i < bricks.size(); i += k, k = k * 3 % 199999 + 1)
+        r.consume(std::span<const Brick>(bricks).subspan(i, std::min(k, bricks.size() - i)));
+      EXPECT_FALSE(r.memory_use().empty());
+      auto res = r.finish();
+      EXPECT_EQ(r.worker_cpu_seconds() > 0, threads > 1);
+      return res;
+    };
+    const auto one = run(1), two = run(2);
+    const std::string name = matching_name(m);
+    expect_same_graph(*one.plain, *two.plain, name + " plain");
+    expect_same_graph(*one.sym, *two.sym, name + " sym");
+    expect_same_graph(*one.tree, *two.tree, name + " tree");
+    EXPECT_EQ(one.svo.nodes_per_level, two.svo.nodes_per_level);
+  }
+}
+
+TEST(Reduce, ThreadedReducerLeftUnfinishedStopsItsThread) {
+  // A build that fails mid-stream destroys its reducer without finish(): the thread must
+  // stop, dropping what is queued, instead of hanging or outliving the builders.
+  ReduceOptions o;
+  o.levels = 8;
+  o.threads = 2;
+  const auto bricks = test::to_bricks(test::make_grid(GridKind::kRandomDense, 8, 3));
+  for (int i = 0; i < 20; ++i) {
+    Reducer r(o);
+    r.consume(bricks);
+  }
+  Reducer bad(o);
+  const Brick b[2] = {{5, 1}, {3, 1}};
+  EXPECT_THROW(bad.consume(b), UsageError);
 }
 
 }  // namespace
