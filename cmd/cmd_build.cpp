@@ -55,6 +55,7 @@ Action add_build(CLI::App& app) {
                        memory_limit = "auto";
     int levels = 0, threads = 0;
     bool no_compaction = false, quiet = false;
+    double progress_every = 0;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("input", o->input, "Mesh file (obj, ply, off, stl; .gz/.zip) or proc:plant|statue|atrium")->required();
@@ -79,6 +80,10 @@ Action add_build(CLI::App& app) {
                   "Stop with a clear error when the build's memory passes this, or would (projected from the "
                   "work done): auto (resident + MemAvailable at the start, default), 0 (none), or a size: 8G, 512M");
   sub->add_flag("--quiet,-q", o->quiet, "No progress line and no table");
+  sub->add_option("--progress-every", o->progress_every,
+                  "A progress line (share done, projected time left, memory) every this many seconds, "
+                  "as lines for a log, also with --quiet or no terminal")
+      ->check(CLI::PositiveNumber);
   return [o]() {
     BuildConfig cfg;
     cfg.memory_limit = parse_memory_limit(o->memory_limit);
@@ -93,6 +98,7 @@ Action add_build(CLI::App& app) {
     cfg.placement = *parse_placement(o->placement);  // checked by IsMember
     cfg.threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
     cfg.progress = !o->quiet && stderr_is_terminal();
+    cfg.progress_every_s = o->progress_every;
     // Each structure is written as soon as it is encoded, so they are never all in memory.
     const nlohmann::json record = build_to_dir(cfg, o->out);
     if (!o->quiet) print_table(record);

@@ -42,21 +42,34 @@ nlohmann::json structure_json(const Structure& s) {
 
 class Progress {
  public:
-  explicit Progress(bool on) : on_(on), start_(Clock::now()) {}
-  void update(const char* phase, uint64_t voxels) {
+  Progress(bool on, double every_s) : on_(on || every_s > 0), every_s_(every_s), start_(Clock::now()) {}
+  // `done`: the share of the stage's work done (0 when not known yet).
+  void update(const char* phase, uint64_t voxels, double done) {
     if (!on_) return;
     const auto now = Clock::now();
+    const double elapsed = seconds_since(start_);
+    if (every_s_ > 0) {
+      if (elapsed < next_log_) return;
+      next_log_ = elapsed + every_s_;
+      char eta[48] = "?";
+      if (done > 0) std::snprintf(eta, sizeof eta, "%.0f s", elapsed * (1 - done) / done);
+      std::fprintf(stderr, "%s: %.2f %% done, %.1f M voxels, %.0f s elapsed, about %s to go (projected), %s resident\n",
+                   phase, 100 * done, double(voxels) / 1e6, elapsed, eta, bytes_text(current_rss_bytes()).c_str());
+      std::fflush(stderr);
+      return;
+    }
     if (now - last_ < std::chrono::milliseconds(200)) return;
     last_ = now;
-    std::fprintf(stderr, "\r%s: %.1f M voxels, %.1f s   ", phase, double(voxels) / 1e6, seconds_since(start_));
+    std::fprintf(stderr, "\r%s: %.1f M voxels, %.1f s   ", phase, double(voxels) / 1e6, elapsed);
     std::fflush(stderr);
   }
   void done() {
-    if (on_) std::fprintf(stderr, "\r%60s\r", "");
+    if (on_ && every_s_ <= 0) std::fprintf(stderr, "\r%60s\r", "");
   }
 
  private:
   bool on_;
+  double every_s_, next_log_ = 0;
   Clock::time_point start_, last_{};
 };
 
@@ -114,7 +127,7 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
   Reducer reducer(ropt);
   double t_sink = 0;
   uint64_t voxels_so_far = 0;
-  Progress progress(cfg.progress);
+  Progress progress(cfg.progress, cfg.progress_every_s);
   const uint64_t limit = cfg.memory_limit == kMemoryLimitAuto ? default_memory_limit() : cfg.memory_limit;
   // The guard's baseline is taken at the first chunk, after the voxelizer's binning: the
   // bins are a fixed cost, what grows with the work from there is the reduction.
@@ -125,7 +138,8 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
     const auto ts = Clock::now();
     reducer.consume(bricks);
     for (const Brick& b : bricks) voxels_so_far += uint64_t(__builtin_popcountll(b.bits));
-    progress.update("voxelize + reduce", voxels_so_far);
+    progress.update("voxelize + reduce", voxels_so_far,
+                    vp.entries_total ? double(vp.entries_done) / double(vp.entries_total) : 0.0);
     if (limit && vp.entries_total) {
       const double done = double(vp.entries_done) / double(vp.entries_total);
       if (rss_start == 0) rss_start = current_rss_bytes();

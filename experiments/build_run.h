@@ -23,7 +23,11 @@ struct BuildConfig {
   int levels = 10;
   StructureRequest request;
   int threads = 1;
-  bool progress = false;            // a progress line on stderr
+  bool progress = false;            // a progress line on stderr, redrawn (a terminal)
+  // > 0: instead, a line on stderr every this many seconds, each ending in a newline (a
+  // log of a long build): share of the voxelization done, voxels, elapsed, the remaining
+  // time projected from the share, resident memory.
+  double progress_every_s = 0;
   RootPlacement placement = RootPlacement::kCentred;  // recorded in build.json's grid
   // Resident bytes the voxelization and reduction may reach (common/memory_guard.h):
   // kMemoryLimitAuto (resident + MemAvailable at the start), 0 for none.

@@ -1,5 +1,5 @@
 // Chunked, pipelined voxelization driver. Triangles are binned to cubic chunks of C^3
-// voxels (C = min(64, N)) by the same scan at chunk granularity (candidates only: a
+// voxels (C = 64, or 128 at large grids; capped at N) by the same scan at chunk granularity (candidates only: a
 // superset of the chunks holding any of the triangle's voxels); the sorted bins are then
 // processed chunk by chunk in Morton order, each chunk into a dense bitmap indexed by
 // local voxel Morton code, whose non-zero 64-bit words are the chunk's bricks.
@@ -62,19 +62,22 @@ bool finite_triangle(const GridTriangle& t) {
   return true;
 }
 
+constexpr int kMaxChunkBits = 7;
+constexpr uint32_t kMaxChunkSide = 1u << kMaxChunkBits;
+
 // Per-worker chunk state: the dense bitmap, a summary of its non-zero words, and the
 // per-axis local Morton tables.
 struct ChunkWorker {
   int cbits = 0;  // log2(C)
   std::vector<uint64_t> words, summary;
-  uint32_t tab[3][64];
+  uint32_t tab[3][kMaxChunkSide];
   uint64_t umask[3][4][4];  // bits of local u-range [a, b] in a brick, per axis
   explicit ChunkWorker(int cb) : cbits(cb) {
     const size_t nwords = size_t{1} << std::max(0, 3 * cb - 6);
     words.assign(nwords, 0);
     summary.assign(std::max<size_t>(1, nwords / 64), 0);
     for (int a = 0; a < 3; ++a)
-      for (uint32_t i = 0; i < 64; ++i) tab[a][i] = static_cast<uint32_t>(morton_spread(i) << a);
+      for (uint32_t i = 0; i < kMaxChunkSide; ++i) tab[a][i] = static_cast<uint32_t>(morton_spread(i) << a);
     for (int a = 0; a < 3; ++a)
       for (uint32_t lo = 0; lo < 4; ++lo)
         for (uint32_t hi = 0; hi < 4; ++hi) {
@@ -121,13 +124,14 @@ struct ChunkSetter {
 class Voxelizer {
  public:
   void set_progress(VoxelizeProgress* p) { progress_ = p; }
-  Voxelizer(const TriangleSoup& soup, const GridSpec& grid, int threads)
+  Voxelizer(const TriangleSoup& soup, const GridSpec& grid, int threads, int chunk_bits)
       : soup_(soup), grid_(grid), threads_(std::max(1, threads)) {
     if (grid.levels < kMinLevels || grid.levels > kMaxLevels)
       throw UsageError("voxelize: levels out of range");
     if (!(grid.size > 0) || !std::isfinite(grid.size)) throw UsageError("voxelize: bad grid size");
+    if (chunk_bits < 2 || chunk_bits > kMaxChunkBits) throw UsageError("voxelize: chunk bits out of range");
     N_ = grid.resolution();
-    cbits_ = std::min(6, grid.levels);
+    cbits_ = std::min(chunk_bits, grid.levels);
     C_ = int64_t{1} << cbits_;
     NC_ = static_cast<int64_t>(N_ >> cbits_);
   }
@@ -366,9 +370,16 @@ class Voxelizer {
 
 }  // namespace
 
+int voxelize_chunk_bits(int levels) { return levels >= kLargeChunkLevels ? 7 : 6; }
+
 VoxelizeStats voxelize(const TriangleSoup& soup, const GridSpec& grid, int threads, const BrickSink& sink,
                        VoxelizeProgress* progress) {
-  Voxelizer v(soup, grid, threads);
+  return voxelize_with_chunk_bits(soup, grid, threads, voxelize_chunk_bits(grid.levels), sink, progress);
+}
+
+VoxelizeStats voxelize_with_chunk_bits(const TriangleSoup& soup, const GridSpec& grid, int threads, int chunk_bits,
+                                       const BrickSink& sink, VoxelizeProgress* progress) {
+  Voxelizer v(soup, grid, threads, chunk_bits);
   v.set_progress(progress);
   return v.run(sink);
 }

@@ -36,6 +36,20 @@ using BrickSink = std::function<void(std::span<const Brick>)>;
 VoxelizeStats voxelize(const TriangleSoup& soup, const GridSpec& grid, int threads, const BrickSink& sink,
                        VoxelizeProgress* progress = nullptr);
 
+// log2 of the chunk side at `levels`: 128 from 1K^3 on, 64 below (where 128 would leave
+// too few chunks to share between threads). Against 64^3 chunks, 128^3 bin each triangle
+// to fewer chunks, so fewer triangle setups, and the chunk table (16 bytes per non-empty
+// chunk) is a quarter: conference at 512K^3 has as many 64^3 chunks as voxels at 8K^3,
+// 226 M (3.6 GB), and 56 M 128^3 ones. One thread, same stream, loaded machine:
+// conference 4K^3 0.78-0.86 s -> 0.61-0.67 s, 32K^3 15.4 s -> 11.8-13.2 s.
+constexpr int kLargeChunkLevels = 10;
+int voxelize_chunk_bits(int levels);
+
+// voxelize() with the chunk side forced to 2^chunk_bits (2..7, capped at the grid): the
+// voxels and their order never depend on it (tests).
+VoxelizeStats voxelize_with_chunk_bits(const TriangleSoup& soup, const GridSpec& grid, int threads, int chunk_bits,
+                                       const BrickSink& sink, VoxelizeProgress* progress = nullptr);
+
 // The triangle's vertices in grid space: voxel (i,j,k) is the cube [i,i+1]x[j,j+1]x[k,k+1].
 struct GridTriangle {
   double v[3][3];

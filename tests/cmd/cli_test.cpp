@@ -132,7 +132,26 @@ TEST_F(Cli, StructureFilesAreByteIdenticalForAnyThreadCount) {
       EXPECT_EQ(a, slurp(dir_ / "t2" / (std::string(f) + ".ssv"))) << f << opts;
       EXPECT_EQ(a, slurp(dir_ / "t3" / (std::string(f) + ".ssv"))) << f << opts;
     }
+    // -j 2 reduces the reflective graph on a thread of its own, -j 1 does not.
+    const auto r1 = nlohmann::json::parse(slurp(dir_ / "t1" / "build.json"));
+    const auto r2 = nlohmann::json::parse(slurp(dir_ / "t2" / "build.json"));
+    EXPECT_FALSE(r1["reducer"]["threaded"].get<bool>());
+    EXPECT_EQ(r1["reducer"]["worker_cpu_s"].get<double>(), 0.0);
+    EXPECT_TRUE(r2["reducer"]["threaded"].get<bool>());
+    EXPECT_GT(r2["reducer"]["worker_cpu_s"].get<double>(), 0.0);
   }
+}
+
+TEST_F(Cli, ProgressEveryLogsLinesWithTheProjectedTime) {
+  const auto b = run("build proc:statue -L 9 -q --progress-every 0.0001 -o " + (dir_ / "p").string() + " 2>&1");
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_EQ(b.out.find('\r'), std::string::npos);  // lines for a log, no redraws
+  EXPECT_NE(b.out.find("voxelize + reduce: "), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find(" % done, "), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("to go (projected)"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find(" s to go"), std::string::npos) << b.out;  // a projection once work is done
+  EXPECT_NE(b.out.find("resident\n"), std::string::npos) << b.out;
+  EXPECT_EQ(run("build proc:statue -L 6 -q --progress-every 0 -o " + (dir_ / "q").string()).code, 2);
 }
 
 TEST_F(Cli, SymvoxMatchingBuildsVerifiesAndIsThreadIndependent) {

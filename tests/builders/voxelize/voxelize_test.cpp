@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "common/errors.h"
 #include "common/morton.h"
 
 namespace ssv {
@@ -436,6 +437,36 @@ TEST(Voxelize, IdenticalForThreadCounts) {
     slow.insert(slow.end(), bs.begin(), bs.end());
   });
   EXPECT_EQ(slow, base.bricks) << spin;
+}
+
+TEST(Voxelize, IdenticalForChunkSizes) {
+  // The chunk side is a cost choice only: every side from 4 to 128 gives the same stream.
+  std::mt19937 rng(77);
+  auto tris = random_triangles(rng, 800, 512, 60);
+  tris.push_back({{{0, 0, 512}, {512, 0, 0}, {0, 512, 0}}});
+  tris.push_back({{{128, 0, 3}, {128, 512, 3}, {128, 0, 512}}});  // on a 128 boundary plane
+  const TriangleSoup soup = soup_of(tris);
+  const GridSpec grid = identity_grid(9);
+  std::vector<Brick> base;
+  voxelize_with_chunk_bits(soup, grid, 1, 6, [&](std::span<const Brick> b) { base.insert(base.end(), b.begin(), b.end()); });
+  ASSERT_FALSE(base.empty());
+  uint64_t prev_chunks = 0;
+  for (int cb : {7, 5, 4, 3, 2}) {
+    for (int threads : {1, 3}) {
+      std::vector<Brick> got;
+      const VoxelizeStats st = voxelize_with_chunk_bits(
+          soup, grid, threads, cb, [&](std::span<const Brick> b) { got.insert(got.end(), b.begin(), b.end()); });
+      EXPECT_EQ(got, base) << "chunk bits " << cb << ", " << threads << " threads";
+      if (threads == 1) {
+        EXPECT_GT(st.chunks, prev_chunks) << cb;  // smaller chunks: more of them
+        prev_chunks = st.chunks;
+      }
+    }
+  }
+  EXPECT_THROW(voxelize_with_chunk_bits(soup, grid, 1, 8, [](std::span<const Brick>) {}), UsageError);
+  EXPECT_EQ(voxelize_chunk_bits(9), 6);
+  EXPECT_EQ(voxelize_chunk_bits(kLargeChunkLevels), 7);
+  EXPECT_EQ(voxelize_chunk_bits(19), 7);
 }
 
 TEST(Voxelize, SinkExceptionPropagates) {
