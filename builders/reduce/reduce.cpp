@@ -3,15 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <condition_variable>
 #include <cstring>
-#include <ctime>
-#include <deque>
-#include <exception>
-#include <functional>
-#include <mutex>
-#include <thread>
 
+#include "builders/reduce/reduce_worker.h"
 #include "builders/reduce/symmetry.h"
 #include "common/errors.h"
 #include "common/id_table.h"
@@ -551,118 +545,6 @@ class Reducer::SvoCounter {
   std::vector<uint8_t> mask_;
 };
 
-// Runs builders on a thread of their own. The caller copies the stream into batches (the
-// voxelizer reuses its buffers) and hands them over a bounded queue, so what is in flight
-// stays a few MiB whatever the speed difference; the builders see the bricks in order.
-class Reducer::Worker {
- public:
-  explicit Worker(std::function<void(std::span<const Brick>)> run) : run_(std::move(run)) {
-    pending_.reserve(kBatch);
-    thread_ = std::thread([this] { loop(); });
-  }
-  ~Worker() { stop(); }
-  Worker(const Worker&) = delete;
-  Worker& operator=(const Worker&) = delete;
-
-  void push(std::span<const Brick> bricks) {
-    pending_.insert(pending_.end(), bricks.begin(), bricks.end());
-    if (pending_.size() >= kBatch) hand_over();
-  }
-
-  // Returns once every brick pushed so far is consumed; rethrows the thread's error.
-  void drain() {
-    if (!pending_.empty()) hand_over();
-    std::unique_lock<std::mutex> lock(mu_);
-    idle_.wait(lock, [&] { return (queue_.empty() && !busy_) || err_; });
-    if (err_) std::rethrow_exception(err_);
-  }
-
-  // Drains, ends the thread and returns its CPU seconds.
-  double finish() {
-    drain();
-    stop();
-    return cpu_s_;
-  }
-
- private:
-  static constexpr size_t kBatch = size_t{1} << 16, kDepth = 8;
-
-  void hand_over() {
-    std::unique_lock<std::mutex> lock(mu_);
-    space_.wait(lock, [&] { return queue_.size() < kDepth || err_; });
-    if (err_) std::rethrow_exception(err_);
-    queue_.push_back(std::move(pending_));
-    if (!spare_.empty()) {
-      pending_ = std::move(spare_.back());
-      spare_.pop_back();
-    } else {
-      pending_ = {};
-      pending_.reserve(kBatch);
-    }
-    ready_.notify_one();
-  }
-
-  void loop() {
-    for (;;) {
-      std::vector<Brick> batch;
-      {
-        std::unique_lock<std::mutex> lock(mu_);
-        ready_.wait(lock, [&] { return !queue_.empty() || closing_; });
-        if (queue_.empty()) break;
-        batch = std::move(queue_.front());
-        queue_.pop_front();
-        busy_ = true;
-      }
-      space_.notify_one();
-      std::exception_ptr err;
-      try {
-        run_(std::span<const Brick>(batch.data(), batch.size()));
-      } catch (...) {
-        err = std::current_exception();
-      }
-      {
-        std::lock_guard<std::mutex> lock(mu_);
-        busy_ = false;
-        if (err) {
-          err_ = err;
-          queue_.clear();
-        }
-        batch.clear();
-        spare_.push_back(std::move(batch));
-      }
-      idle_.notify_all();
-      space_.notify_all();
-      if (err) break;
-    }
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    cpu_s_ = double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
-  }
-
-  // Without drain() first (an error on the caller's side), what is queued is dropped.
-  void stop() {
-    if (!thread_.joinable()) return;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      closing_ = true;
-      if (!err_) queue_.clear();
-    }
-    ready_.notify_all();
-    thread_.join();
-  }
-
-  std::function<void(std::span<const Brick>)> run_;
-  std::vector<Brick> pending_;
-  std::mutex mu_;
-  std::condition_variable ready_, space_, idle_;
-  std::deque<std::vector<Brick>> queue_;
-  std::vector<std::vector<Brick>> spare_;
-  bool busy_ = false, closing_ = false;
-  std::exception_ptr err_;
-  double cpu_s_ = 0;
-  std::thread thread_;
-};
-
 Reducer::Reducer(const ReduceOptions& opt) : opt_(opt) {
   if (opt.levels < kMinLevels || opt.levels > kMaxLevels) throw UsageError("reducer: levels out of range");
   if (opt.sym_matching == Matching::kIdentity && opt.symmetric)
@@ -672,7 +554,7 @@ Reducer::Reducer(const ReduceOptions& opt) : opt_(opt) {
   if (opt.tree) tree_ = std::make_unique<Builder<false>>(opt.levels, Matching::kIdentity, false);
   svo_ = std::make_unique<SvoCounter>(opt.levels, opt.svo_stream, opt.svo_spill);
   if (opt.threads >= 2 && (sym_ || tree_))
-    worker_ = std::make_unique<Worker>([this](std::span<const Brick> b) {
+    worker_ = std::make_unique<BrickWorker>([this](std::span<const Brick> b) {
       if (sym_) sym_->consume(b);
       if (tree_) tree_->consume(b);
     });

@@ -19,6 +19,8 @@
 
 namespace ssv {
 
+class BrickWorker;
+
 // Non-empty nodes per level of the full octree (the 2^3 grids at level L-1).
 struct SvoCounts {
   std::vector<uint64_t> nodes_per_level;
@@ -90,7 +92,6 @@ class Reducer {
   template <bool Sym>
   class Builder;
   class SvoCounter;
-  class Worker;
   // Closes a builder and moves its levels into the graph type only the reducer can make.
   template <bool Sym>
   static Dag<Sym> take(Builder<Sym>& b, Matching m);
@@ -99,7 +100,7 @@ class Reducer {
   std::unique_ptr<Builder<true>> sym_;
   std::unique_ptr<Builder<false>> tree_;
   std::unique_ptr<SvoCounter> svo_;
-  std::unique_ptr<Worker> worker_;  // runs sym_ and tree_ when threaded
+  std::unique_ptr<BrickWorker> worker_;  // runs sym_ and tree_ when threaded
   double worker_cpu_s_ = 0;
   uint64_t last_code_ = 0;
   bool any_ = false;
