@@ -52,7 +52,8 @@ class Progress {
       if (elapsed < next_log_) return;
       next_log_ = elapsed + every_s_;
       char eta[48] = "?";
-      if (done > 0) std::snprintf(eta, sizeof eta, "%.0f s", elapsed * (1 - done) / done);
+      // Projected from 1 % on: before, the binning and the first chunks decide it.
+      if (done >= 0.01) std::snprintf(eta, sizeof eta, "%.0f s", elapsed * (1 - done) / done);
       std::fprintf(stderr, "%s: %.2f %% done, %.1f M voxels, %.0f s elapsed, about %s to go (projected), %s resident\n",
                    phase, 100 * done, double(voxels) / 1e6, elapsed, eta, bytes_text(current_rss_bytes()).c_str());
       std::fflush(stderr);

@@ -26,7 +26,7 @@ struct BuildConfig {
   bool progress = false;            // a progress line on stderr, redrawn (a terminal)
   // > 0: instead, a line on stderr every this many seconds, each ending in a newline (a
   // log of a long build): share of the voxelization done, voxels, elapsed, the remaining
-  // time projected from the share, resident memory.
+  // time projected from the share (from 1 % on), resident memory.
   double progress_every_s = 0;
   RootPlacement placement = RootPlacement::kCentred;  // recorded in build.json's grid
   // Resident bytes the voxelization and reduction may reach (common/memory_guard.h):

@@ -150,6 +150,7 @@ TEST_F(Cli, ProgressEveryLogsLinesWithTheProjectedTime) {
   EXPECT_NE(b.out.find(" % done, "), std::string::npos) << b.out;
   EXPECT_NE(b.out.find("to go (projected)"), std::string::npos) << b.out;
   EXPECT_NE(b.out.find(" s to go"), std::string::npos) << b.out;  // a projection once work is done
+  EXPECT_NE(b.out.find("about ? to go"), std::string::npos) << b.out;  // none from the first chunk
   EXPECT_NE(b.out.find("resident\n"), std::string::npos) << b.out;
   EXPECT_EQ(run("build proc:statue -L 6 -q --progress-every 0 -o " + (dir_ / "q").string()).code, 2);
 }
