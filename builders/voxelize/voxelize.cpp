@@ -1,8 +1,9 @@
 // Chunked, pipelined voxelization driver. Triangles are binned to cubic chunks of C^3
-// voxels (C = 64, or 128 at large grids; capped at N) by the same scan at chunk granularity (candidates only: a
-// superset of the chunks holding any of the triangle's voxels); the sorted bins are then
-// processed chunk by chunk in Morton order, each chunk into a dense bitmap indexed by
-// local voxel Morton code, whose non-zero 64-bit words are the chunk's bricks.
+// voxels (C = 128 from 1K^3 on, 64 below: voxelize_chunk_bits) by the same scan at chunk
+// granularity (candidates only: a superset of the chunks holding any of the triangle's
+// voxels); the sorted bins are then processed chunk by chunk in Morton order, each chunk
+// into a dense bitmap indexed by local voxel Morton code, whose non-zero 64-bit words are
+// the chunk's bricks.
 #include "builders/voxelize/voxelize.h"
 
 #include <algorithm>
