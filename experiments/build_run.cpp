@@ -139,10 +139,9 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
     const auto ts = Clock::now();
     reducer.consume(bricks);
     for (const Brick& b : bricks) voxels_so_far += uint64_t(__builtin_popcountll(b.bits));
-    progress.update("voxelize + reduce", voxels_so_far,
-                    vp.entries_total ? double(vp.entries_done) / double(vp.entries_total) : 0.0);
+    const double done = vp.entries_total ? double(vp.entries_done) / double(vp.entries_total) : 0.0;
+    progress.update("voxelize + reduce", voxels_so_far, done);
     if (limit && vp.entries_total) {
-      const double done = double(vp.entries_done) / double(vp.entries_total);
       if (rss_start == 0) rss_start = current_rss_bytes();
       if (done >= next_check) {  // every 0.1 % of the work: a /proc read each time
         next_check = done + 1e-3;
@@ -158,7 +157,6 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
   nlohmann::json reducer_bytes = nlohmann::json::object();
   for (const auto& [part, bytes] : reducer.memory_use()) reducer_bytes[part] = bytes;
   t = Clock::now();
-  const bool reducer_threaded = reducer.threaded();
   Reducer::Result red = reducer.finish();
   const double t_reduce = t_sink + seconds_since(t);
   progress.done();
@@ -223,7 +221,7 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
   // With two or more threads the reflective graph is reduced on a thread of its own
   // beside the voxelizer: "reduce" above is then the time the reduction kept the stream's
   // consumer (and finish) busy, and this is the CPU time of that reducer thread.
-  j["reducer"] = {{"threaded", reducer_threaded}, {"worker_cpu_s", reducer.worker_cpu_seconds()}};
+  j["reducer"] = {{"threaded", reducer.threaded()}, {"worker_cpu_s", reducer.worker_cpu_seconds()}};
   j["memory_by_stage"] = memory;
   j["reducer_bytes"] = reducer_bytes;  // before the reducer's finish
   j["peak_rss_bytes"] = peak_rss_bytes();

@@ -606,10 +606,7 @@ Dag<Sym> Reducer::take(Builder<Sym>& b, Matching m) {
 }
 
 Reducer::Result Reducer::finish() {
-  if (worker_) {
-    worker_cpu_s_ = worker_->finish();
-    worker_.reset();
-  }
+  if (worker_) worker_cpu_s_ = worker_->finish();  // joined; kept so threaded() still says so
   if (!any_) throw InputError("the scene produced no voxels");
   Result r;
   svo_->finish();
