@@ -49,6 +49,16 @@ SSV_TFUNC int ssv_cell_at(float o, float d, float inv, float t, int lo, int hi) 
   return c;
 }
 
+/* Cell c on an axis whose bits above b are known (the cell's, the rest ignored): bit b
+   of the largest cell with tplane(c) <= t, by that predicate at the plane halfway, with
+   the bits below b cleared. For an axis that moves (finite inv) the predicate is
+   monotone in c and holds at the walk's starting cell, so bit by bit from the top this
+   finds what ssv_cell_at finds over the cube. */
+SSV_TFUNC int ssv_cell_bit(int c, int b, float o, float inv, float t) {
+  int m = ((c >> (b + 1)) << (b + 1)) | (1 << b);
+  return ssv_tplane(float(m), o, inv) <= t ? m : m - (1 << b);
+}
+
 /* The walk in the mirrored frame: all directions >= 0, inv finite or +inf. Returns the
    voxel in mirrored coordinates; the caller maps it back.
 
@@ -144,8 +154,12 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
   node[0] = FMT_ROOT(buf);
   state[0] = FMT_COMPOSE(mirror, FMT_ROOT_TAG(buf));
   int depth = 0;
-  int axis = entry;
   uint bound = 64u + 4u * (levels + 1u) * 3u * uint(n);
+  /* The axes that cross planes at all (finite inv): only their cells move. */
+  uint moving = (inv[0] < SSV_INF ? 1u : 0u) | (inv[1] < SSV_INF ? 2u : 0u) | (inv[2] < SSV_INF ? 4u : 0u);
+  /* Cells known only above bit `unknown` on the axes of `pending` (see the exit step). */
+  uint pending = 0u;
+  int unknown = 0;
   /* The last brick read: a ray takes several steps inside one brick, and a format may
      assemble a brick from several words (2^3 leaves), so it is fetched once per node. */
   uint leaf_node = 0xFFFFFFFFu;
@@ -159,22 +173,22 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
     }
     /* Pop to the deepest stacked node that still contains the cell, in one step: the
        node at depth k holds the cells that agree with the previous one above bit
-       levels - k - 1, so the highest differing bit gives the deepest such depth. */
+       levels - k - 1, so the highest differing bit gives the deepest such depth. Bits
+       not yet found (below `unknown`) are equal in both, so they never decide it. */
     uint diff = (uint(cell[0]) ^ h.x) | (uint(cell[1]) ^ h.y) | (uint(cell[2]) ^ h.z);
     if (diff != 0u) depth = min(depth, int(levels) - 1 - findMSB(diff));
-    h.x = uint(cell[0]);
-    h.y = uint(cell[1]);
-    h.z = uint(cell[2]);
-    /* Descend until the cell's voxel is found set, or an empty cube of side `size`. The
-       cell coordinates are shifted so that the bit that picks the child at the current
-       depth is the top bit: one constant shift per level instead of three variable ones. */
-    uint sh = uint(32 - int(levels) + depth);
-    uint ux = uint(cell[0]) << sh;
-    uint uy = uint(cell[1]) << sh;
-    uint uz = uint(cell[2]) << sh;
+    /* Descend until the cell's voxel is found set, or an empty cube of side `size`. */
     int size = 0;
     bool restart = false;
     while (size == 0) {
+      /* The bit of the cell that picks the child at this depth (a leaf brick: bits 1, 0). */
+      int b = int(levels) - 1 - depth;
+      int bl = depth == leaf ? 0 : b;
+      while (unknown > bl) {
+        unknown = unknown - 1;
+        for (int a = 0; a < 3; ++a)
+          if ((pending & (1u << uint(a))) != 0u) cell[a] = ssv_cell_bit(cell[a], unknown, o[a], inv[a], t);
+      }
       if (depth == leaf) {
         if (node[depth] != leaf_node) {
           FMT_LEAF(buf, node[depth], leaf_lo, leaf_hi);
@@ -197,7 +211,6 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
           cell[2] = cell0[2];
           t = 0.0;
           depth = 0;
-          axis = entry;
           h.x = 0u;
           h.y = 0u;
           h.z = 0u;
@@ -207,7 +220,18 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
         } else if ((((sv < 32u ? lo : hi) >> (sv & 31u)) & 1u) != 0u) {
           h.hit = 1u;
           h.t = tin + t;
-          h.axis = uint(axis);
+          /* The entry face: at the grid entry, the entry axis; after a step, the highest
+             axis whose plane the ray crosses at t, as the exit step below crossed them
+             (an axis that did not move has its plane before t, or never crosses one). */
+          uint axis = uint(entry);
+          if (t > 0.0) {
+            for (int a = 0; a < 3; ++a)
+              if (ssv_tplane(float(cell[a]), o[a], inv[a]) == t) axis = uint(a);
+          }
+          h.axis = axis;
+          h.x = uint(cell[0]);
+          h.y = uint(cell[1]);
+          h.z = uint(cell[2]);
           if ((mirror & 1u) != 0u) h.x = uint(n - 1) - h.x;
           if ((mirror & 2u) != 0u) h.y = uint(n - 1) - h.y;
           if ((mirror & 4u) != 0u) h.z = uint(n - 1) - h.z;
@@ -216,14 +240,11 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
         uint byte = ((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu;
         size = byte == 0u ? 2 : 1;
       } else {
-        uint a = (ux >> 31u) | ((uy >> 31u) << 1u) | ((uz >> 31u) << 2u);
+        uint a = uint((cell[0] >> b) & 1) | (uint((cell[1] >> b) & 1) << 1u) | (uint((cell[2] >> b) & 1) << 2u);
         uint slot = FMT_SLOT(state[depth], a);
         if (FMT_HAS_CHILD(buf, uint(depth), node[depth], slot) == 0u) {
-          size = 1 << (int(levels) - depth - 1);
+          size = 1 << b;
         } else {
-          ux = ux << 1u;
-          uy = uy << 1u;
-          uz = uz << 1u;
           uint tag;
           uint child = FMT_CHILD(buf, uint(depth), node[depth], slot, tag);
           depth = depth + 1;
@@ -232,10 +253,19 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
         }
       }
     }
-    if (restart) continue;
-    /* Leave the empty cube: the earliest of its three exit planes; cells on the other
-       axes advance to where the ray is at that time. The entry face is that of the
-       highest axis crossing at that time, as in a flat DDA. */
+    if (restart) {
+      pending = 0u;
+      unknown = 0;
+      continue;
+    }
+    h.x = uint(cell[0]);
+    h.y = uint(cell[1]);
+    h.z = uint(cell[2]);
+    /* Leave the empty cube: the earliest of its three exit planes. The axes crossing
+       there step to the next cell. On the others the ray is still inside the cube, and
+       where it is (below bit log2(size)) is found only if a descent needs it, one bit
+       per level, by the predicate that defines the cell (ssv_cell_bit): most descents
+       stop above those bits. */
     float texit = SSV_INF;
     int q[3];
     for (int a = 0; a < 3; ++a) {
@@ -243,19 +273,17 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
       texit = min(texit, ssv_tplane(float(q[a]), o[a], inv[a]));
     }
     if (!(texit <= tlimit) || isinf(texit)) return h;
+    pending = 0u;
     for (int a = 0; a < 3; ++a) {
       if (ssv_tplane(float(q[a]), o[a], inv[a]) == texit) {
         cell[a] = q[a];
-        axis = a;
-      } else if (size > 1) {
-        /* In a cube of side 1 the other axes cannot move: no search. */
-        int c = ssv_cell_at(o[a], d[a], inv[a], texit, cell[a], q[a] - 1);
-        /* A plane inside the cube crossed at exactly texit belongs to the same event. */
-        if (c != cell[a] && ssv_tplane(float(c), o[a], inv[a]) == texit) axis = a;
-        cell[a] = c;
+        if (cell[a] >= n) return h;
+      } else {
+        pending |= 1u << uint(a);
       }
-      if (cell[a] >= n) return h;
     }
+    pending &= moving;
+    unknown = findMSB(uint(size));
     t = texit;
   }
   return h;
