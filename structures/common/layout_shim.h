@@ -74,9 +74,13 @@ SSV_FUNC ssv_uint ssv_brick_voxel(ssv_uint lo, ssv_uint hi, ssv_uint v, ssv_uint
 /* A 2^3 grid (bit i = voxel i, i = x | y << 1 | z << 2) mirrored by reflection t: bit i
    moves to bit i ^ t, done as one swap of bit groups per mirrored axis. */
 SSV_FUNC ssv_uint ssv_reflect8(ssv_uint g, ssv_uint t) {
-  if ((t & 1u) != 0u) g = ((g & 0x55u) << 1u) | ((g >> 1u) & 0x55u);
-  if ((t & 2u) != 0u) g = ((g & 0x33u) << 2u) | ((g >> 2u) & 0x33u);
-  if ((t & 4u) != 0u) g = ((g & 0x0Fu) << 4u) | ((g >> 4u) & 0x0Fu);
+  /* Branch-free: a tag varies from child to child, so branches on its bits mispredict. */
+  ssv_uint m = 0u - (t & 1u);
+  g = (g & ~m) | ((((g & 0x55u) << 1u) | ((g >> 1u) & 0x55u)) & m);
+  m = 0u - ((t >> 1u) & 1u);
+  g = (g & ~m) | ((((g & 0x33u) << 2u) | ((g >> 2u) & 0x33u)) & m);
+  m = 0u - ((t >> 2u) & 1u);
+  g = (g & ~m) | ((((g & 0x0Fu) << 4u) | ((g >> 4u) & 0x0Fu)) & m);
   return g;
 }
 

@@ -52,10 +52,10 @@ SSV_FUNC ssv_uint ssvdag_leaf2(SSV_BUF buf) { return (ssv_read32(buf, 1u) & SSVD
 
 /* Half-words taken by the pointers of slots below `slot`, from the header codes. */
 SSV_FUNC ssv_uint ssvdag_pointer_halves_before(ssv_uint header, ssv_uint slot) {
+  /* Copying each code's high bit into its low bit turns 01 into one set bit and 1b into
+     two: one popcount counts the half-words. */
   ssv_uint below = (1u << (2u * slot)) - 1u;
-  ssv_uint hi = header & 0xAAAAu & below;
-  ssv_uint lo = header & 0x5555u & below & ~(hi >> 1u);
-  return 2u * ssv_popcount(hi) + ssv_popcount(lo);
+  return ssv_popcount((header | ((header >> 1u) & 0x5555u)) & below);
 }
 
 /* Half-words of a whole inner node: header plus all pointers. */
