@@ -50,19 +50,31 @@ struct Pairs {
 };
 
 // keys: the level's pointers (child << 6 | transform) to children 0 .. children - 1.
-Pairs pairs_of(std::vector<uint64_t> keys, size_t children) {
-  std::sort(keys.begin(), keys.end());
+// Sorted by a counting sort on the child (a level has millions of pointers), then each
+// child's few transforms by value: the same order as sorting the keys.
+Pairs pairs_of(const std::vector<uint64_t>& keys, size_t children) {
+  std::vector<uint32_t> start(children + 1, 0);
+  for (uint64_t k : keys) ++start[size_t(k >> 6) + 1];
+  for (size_t c = 0; c < children; ++c) start[c + 1] += start[c];
+  std::vector<uint8_t> tags(keys.size());
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (uint64_t k : keys) tags[fill[size_t(k >> 6)]++] = uint8_t(k & 63);
+  }
   Pairs p;
   p.by_child.assign(children + 1, 0);
-  for (size_t i = 0; i < keys.size();) {
-    size_t j = i;
-    while (j < keys.size() && keys[j] == keys[i]) ++j;
-    p.key.push_back(keys[i]);
-    p.count.push_back(j - i);
-    ++p.by_child[size_t(keys[i] >> 6) + 1];
-    i = j;
+  for (size_t c = 0; c < children; ++c) {
+    const auto b = tags.begin() + start[c], e = tags.begin() + start[c + 1];
+    if (e - b > 1) std::sort(b, e);
+    for (auto i = b; i != e;) {
+      auto j = i;
+      while (j != e && *j == *i) ++j;
+      p.key.push_back(uint64_t(c) << 6 | *i);
+      p.count.push_back(uint64_t(j - i));
+      i = j;
+    }
+    p.by_child[c + 1] = uint32_t(p.key.size());
   }
-  for (size_t c = 0; c < children; ++c) p.by_child[c + 1] += p.by_child[c];
   std::vector<uint64_t> order(p.key.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](uint64_t a, uint64_t b) { return p.count[a] != p.count[b] ? p.count[a] > p.count[b] : a < b; });
@@ -238,14 +250,14 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded) {
         if (first) run_bits += 2 + o;
         else deltas.push_back(delta);
       });
-    pairs[size_t(l)] = pairs_of(std::move(keys), dag.levels[size_t(l) + 1].size());
+    pairs[size_t(l)] = pairs_of(keys, dag.levels[size_t(l) + 1].size());
     LevelCode& c = code[size_t(l)];
     c = choose_code(pairs[size_t(l)].ranked, lv.size(), o, 2, coded);
     c.delta_bits = choose_delta_bits(deltas, o);
     for (uint64_t d : deltas) run_bits += 2 + (d < uint64_t(1) << c.delta_bits ? c.delta_bits : 6 + o);
     c.bits += run_bits;
     if (coded) {
-      Pairs p3 = pairs_of(std::move(all), dag.levels[size_t(l) + 1].size());
+      Pairs p3 = pairs_of(all, dag.levels[size_t(l) + 1].size());
       const LevelCode t3 = choose_code(p3.ranked, lv.size(), o, 3, coded);
       if (t3.bits < c.bits) {
         c = t3;
