@@ -105,6 +105,7 @@ Action add_render(CLI::App& app) {
                         {"lit_fraction", req.shadows ? nlohmann::json(lit_fraction(r)) : nlohmann::json()},
                         {"hit_voxel_hash", hash},
                         {"max_iterations", r.max_iterations},
+                        {"iterations_per_primary_ray", r.primary_rays ? double(r.primary_iterations) / double(r.primary_rays) : 0.0},
                         {"beam", beam_json(r)},
                         {"beam_setup_seconds", r.beam_setup_seconds},
                         {"image", o->out}};

@@ -37,6 +37,7 @@ struct RenderOutput {
   std::string clock = "steady_clock";
   uint64_t primary_rays = 0, shadow_rays = 0, hit_pixels = 0, lit_pixels = 0;
   uint64_t max_iterations = 0;    // largest loop count of any ray
+  uint64_t primary_iterations = 0;  // loop counts of the primary rays, summed (empty cubes left + 1 per ray)
   // The beam pass, when on: its coarse grid (cells per axis), and the seconds taken once
   // per structure to build it (outside the frame times; the pass itself is inside them).
   bool beam = false;

@@ -157,6 +157,7 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   for (const auto& x : out.hits) {
     out.hit_pixels += x.hit;
     out.max_iterations = std::max<uint64_t>(out.max_iterations, x.iterations);
+    out.primary_iterations += x.iterations;
     out.bound_reached |= x.bound_reached != 0;
   }
   return out;

@@ -52,6 +52,7 @@ RenderOutput render_gl(const Structure& s, const RenderRequest& req) {
     out.hit_pixels += h.hit;
     out.shadow_rays += req.shadows && h.hit && h.axis < 3;
     out.max_iterations = std::max<uint64_t>(out.max_iterations, h.iterations);
+    out.primary_iterations += h.iterations;
     out.bound_reached |= h.bound_reached != 0;
   }
   return out;

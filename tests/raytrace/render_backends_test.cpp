@@ -58,6 +58,9 @@ TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
         EXPECT_GT(hits, c.hits.size() / 10) << scene << "/" << cam << ": too few hits to compare";
         EXPECT_LE(colour_off, c.hits.size() / 100) << scene << "/" << cam;
         EXPECT_FALSE(g.bound_reached);
+        // The same walk, step for step: the loop counts agree too.
+        EXPECT_EQ(c.primary_iterations, g.primary_iterations) << scene << "/" << cam;
+        EXPECT_GT(c.primary_iterations, c.primary_rays);
         EXPECT_EQ(c.shadow_rays, g.shadow_rays);
         // The same shadow rays: the light reaches the same pixels.
         EXPECT_EQ(c.lit, g.lit) << scene << "/" << cam;
