@@ -141,7 +141,7 @@ AccuracyResult measure_accuracy(const Structure& s, const EmbreeScene& mesh, dou
   const auto rays = primary_rays(req.view, s.info().grid, req.width, req.height);
   AccuracyResult r;
   r.rays = rays.size();
-  std::vector<SsvHit> hits;
+  std::vector<SsvHit> hits(rays.size());  // kept across frames, as mesh_t is for Embree
   std::vector<float> mesh_t(rays.size());
   BeamGrid beam;
   std::vector<SsvRay> tile_rays;
@@ -149,12 +149,15 @@ AccuracyResult measure_accuracy(const Structure& s, const EmbreeScene& mesh, dou
     beam = beam_grid(s);
     tile_rays = beam_rays(req.view, s.info().grid, req.width, req.height, beam.side);
   }
+  std::vector<float> starts(req.beam ? rays.size() : 0);
   for (int f = 0; f < std::max(1, req.frames); ++f) {
     auto t = Clock::now();
-    if (req.beam)
-      hits = trace_rays(s, rays, threads, pixel_starts(beam_starts(beam, tile_rays, threads), req.width, req.height));
-    else
-      hits = trace_rays(s, rays, threads);
+    if (req.beam) {
+      pixel_starts_into(beam_starts(beam, tile_rays, threads), req.width, req.height, starts);
+      trace_rays_into(s, rays, threads, starts, hits);
+    } else {
+      trace_rays_into(s, rays, threads, {}, hits);
+    }
     r.voxel_frame_seconds.push_back(seconds_since(t));
     t = Clock::now();
     mesh.intersect(rays, mesh_t, threads, size_t(req.width), req.embree_mode);

@@ -43,13 +43,19 @@ SsvHit trace_ray(const Structure& s, const SsvRay& ray) {
   return h;
 }
 
-std::vector<SsvHit> trace_rays(const Structure& s, std::span<const SsvRay> rays, int threads, std::span<const float> tstart) {
+void trace_rays_into(const Structure& s, std::span<const SsvRay> rays, int threads, std::span<const float> tstart,
+                     std::span<SsvHit> out) {
   if (!tstart.empty() && tstart.size() != rays.size()) throw UsageError("trace_rays: one start time per ray");
-  std::vector<SsvHit> out(rays.size());
+  if (out.size() != rays.size()) throw UsageError("trace_rays: one result per ray");
   traced(s);
   parallel_chunks(rays.size(), threads, [&](size_t i, size_t k) {
     dispatch(s, rays.subspan(i, k), out.data() + i, tstart.empty() ? nullptr : tstart.data() + i);
   });
+}
+
+std::vector<SsvHit> trace_rays(const Structure& s, std::span<const SsvRay> rays, int threads, std::span<const float> tstart) {
+  std::vector<SsvHit> out(rays.size());
+  trace_rays_into(s, rays, threads, tstart, out);
   return out;
 }
 

@@ -23,6 +23,11 @@ SsvHit trace_ray(const Structure& s, const SsvRay& ray);
 // ray), ray i starts at tstart[i], a time before which it is known to hit nothing.
 std::vector<SsvHit> trace_rays(const Structure& s, std::span<const SsvRay> rays, int threads,
                                std::span<const float> tstart = {});
+// The same into `out` (one per ray), which a caller tracing frame after frame keeps: a
+// fresh result vector per frame costs its page faults and zeroing in every frame (a fifth
+// of a 1280x720 frame of the bunny at 2K^3).
+void trace_rays_into(const Structure& s, std::span<const SsvRay> rays, int threads, std::span<const float> tstart,
+                     std::span<SsvHit> out);
 
 // The beam pass (raytrace/shaders/beam.h): the structure's coarse cells at depth
 // min(levels - 2, kMaxDepth), dilated, built once per structure; and the start time of

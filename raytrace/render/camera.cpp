@@ -247,13 +247,18 @@ std::vector<SsvRay> beam_rays(const View& v, const GridSpec& g, int width, int h
   return rays;
 }
 
-std::vector<float> pixel_starts(std::span<const float> tile_starts, int width, int height) {
+void pixel_starts_into(std::span<const float> tile_starts, int width, int height, std::span<float> out) {
   const BeamTiles tiles = beam_tiles(width, height);
   if (tile_starts.size() != size_t(tiles.x) * size_t(tiles.y)) throw UsageError("pixel_starts: one start per tile");
-  std::vector<float> out(size_t(width) * size_t(height));
+  if (out.size() != size_t(width) * size_t(height)) throw UsageError("pixel_starts: one start per pixel");
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x)
       out[size_t(y) * size_t(width) + size_t(x)] = tile_starts[size_t(y / kBeamTile) * size_t(tiles.x) + size_t(x / kBeamTile)];
+}
+
+std::vector<float> pixel_starts(std::span<const float> tile_starts, int width, int height) {
+  std::vector<float> out(size_t(width) * size_t(height));
+  pixel_starts_into(tile_starts, width, height, out);
   return out;
 }
 

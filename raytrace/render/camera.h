@@ -50,6 +50,8 @@ struct BeamTiles {
 BeamTiles beam_tiles(int width, int height);
 std::vector<SsvRay> beam_rays(const View& v, const GridSpec& g, int width, int height, float side);
 std::vector<float> pixel_starts(std::span<const float> tile_starts, int width, int height);
+// The same into `out` (width x height), kept across frames by the frame loops.
+void pixel_starts_into(std::span<const float> tile_starts, int width, int height, std::span<float> out);
 // The camera origin and light position in grid space.
 std::array<float, 3> view_origin_grid(const View& v, const GridSpec& g);
 std::array<float, 3> view_light_grid(const View& v, const GridSpec& g);

@@ -107,14 +107,19 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
     out.beam = true;
     out.beam_cells = beam.m;
   }
+  // The result buffers outlive the frames, as a renderer's would: only the first frame
+  // pays for their pages.
+  out.hits.resize(n);
+  std::vector<SsvHit> sh;
+  std::vector<float> starts(req.beam ? n : 0);
   for (int f = 0; f < std::max(1, req.frames); ++f) {
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = process_cpu_seconds();
     if (req.beam) {
-      const auto starts = pixel_starts(beam_starts(beam, tile_rays, req.threads), req.width, req.height);
-      out.hits = trace_rays(s, rays, req.threads, starts);
+      pixel_starts_into(beam_starts(beam, tile_rays, req.threads), req.width, req.height, starts);
+      trace_rays_into(s, rays, req.threads, starts, out.hits);
     } else {
-      out.hits = trace_rays(s, rays, req.threads);
+      trace_rays_into(s, rays, req.threads, {}, out.hits);
     }
     shadow.clear();
     shadow_pixel.clear();
@@ -126,7 +131,8 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
         shadow_pixel.push_back(uint32_t(i));
       }
     }
-    const auto sh = trace_rays(s, shadow, req.threads);
+    sh.resize(shadow.size());
+    trace_rays_into(s, shadow, req.threads, {}, sh);
     out.lit.assign(n, 0);
     for (size_t k = 0; k < sh.size(); ++k) lit[shadow_pixel[k]] = out.lit[shadow_pixel[k]] = sh[k].hit ? 0 : 1;
     rt::Shading::t = t.data();
