@@ -134,6 +134,7 @@ def nodes8(L, npl, buf, bricks):
     n = int(buf[0])
     h16 = buf.view("<u2")
     start, end = int(buf[2 + n - 2]), int(buf[2 + n - 1])
+    wide = (int(buf[1]) >> (8 + n - 1)) & 1  # the brick level past 2^27 bricks: 3-half-word pointers
     count = npl[L - 3]
     node, slot, tag, child = [], [], [], []
     p, m = start, 0
@@ -148,6 +149,9 @@ def nodes8(L, npl, buf, bricks):
                 v = int(h16[q])
                 q += 1
                 t, off = v >> 10, v & 0x3FF
+            elif wide:
+                t, off = int(h16[q]) >> 10, (int(h16[q + 1]) << 16) | int(h16[q + 2])
+                q += 3
             else:
                 v = (int(h16[q]) << 16) | int(h16[q + 1])
                 q += 2

@@ -48,7 +48,9 @@ uint64_t transform_brick(unsigned t, uint64_t bits) {
   return out;
 }
 
-Structure encode(const Dag& dag, const EncodeInput& in) {
+Structure encode(const Dag& dag, const EncodeInput& in) { return encode(dag, in, CUBE48_LONG_OFFSET_LIMIT); }
+
+Structure encode(const Dag& dag, const EncodeInput& in, uint64_t wide_above) {
   const int L = int(dag.levels.size());
   if (L < 2) throw UsageError("cube48: at least 2 levels");
   const int leaf = L - 2, n = L - 1;
@@ -67,14 +69,20 @@ Structure encode(const Dag& dag, const EncodeInput& in) {
   offset[size_t(leaf)].resize(refs[size_t(leaf)].size());
   for (uint64_t k = 0; k < order[size_t(leaf)].size(); ++k) offset[size_t(leaf)][order[size_t(leaf)][k]] = k;
   level_words[size_t(leaf)] = order[size_t(leaf)].size();
-  auto pointer_halves = [](uint64_t child_offset) -> uint64_t { return child_offset < CUBE48_SHORT_OFFSET_LIMIT ? 1 : 2; };
+  // A level past the two-half-word pointers' range is wide: pointers into it that are
+  // long take three half-words (known bottom up, before its parents are laid out).
+  std::vector<uint8_t> wide(size_t(n), 0);
+  auto pointer_halves = [&](int child_level, uint64_t child_offset) -> uint64_t {
+    return child_offset < CUBE48_SHORT_OFFSET_LIMIT ? 1 : wide[size_t(child_level)] ? 3 : 2;
+  };
   for (int l = leaf - 1; l >= 0; --l) {
     const Level& lv = dag.levels[size_t(l)];
     const auto& below = offset[size_t(l) + 1];
+    wide[size_t(l) + 1] = level_words[size_t(l) + 1] > wide_above;
     std::vector<uint64_t> size(lv.size(), 1);
     for (uint32_t id = 0; id < lv.size(); ++id) {
       const unsigned k = unsigned(std::popcount(unsigned(lv.mask[id])));
-      for (unsigned i = 0; i < k; ++i) size[id] += pointer_halves(below[lv.child[lv.first[id] + i]]);
+      for (unsigned i = 0; i < k; ++i) size[id] += pointer_halves(l + 1, below[lv.child[lv.first[id] + i]]);
     }
     order[size_t(l)] = by_references(refs[size_t(l)]);
     offset[size_t(l)].resize(lv.size());
@@ -85,10 +93,7 @@ Structure encode(const Dag& dag, const EncodeInput& in) {
     }
     level_words[size_t(l)] = k;
   }
-  for (int l = 0; l < n; ++l)
-    if (level_words[size_t(l)] > CUBE48_LONG_OFFSET_LIMIT)
-      throw LimitError("cube48: level " + std::to_string(l) + " has " + std::to_string(level_words[size_t(l)]) +
-                       " level-words, over the pointer range (2^27)");
+  if (n > 24) throw LimitError("cube48: over 24 stored levels");
   std::vector<uint64_t> start(static_cast<size_t>(n));
   uint64_t h = 2 * (2 + uint64_t(n));
   for (int l = 0; l < n; ++l) {
@@ -101,6 +106,8 @@ Structure encode(const Dag& dag, const EncodeInput& in) {
   auto put16 = [&](uint64_t i, uint32_t v) { words[i >> 1] |= (v & 0xFFFFu) << ((i & 1) * 16); };
   words[0] = uint32_t(n);
   words[1] = dag.root_tag;
+  for (int l = 1; l < n; ++l)
+    if (wide[size_t(l)]) words[1] |= cube48_pack_wide(uint32_t(l));
   for (int l = 0; l < n; ++l) words[2 + size_t(l)] = uint32_t(start[size_t(l)]);
   uint64_t inner_halves = 0;
   for (int l = 0; l < leaf; ++l) {
@@ -115,9 +122,15 @@ Structure encode(const Dag& dag, const EncodeInput& in) {
         if (!(lv.mask[id] >> s & 1u)) continue;
         const uint64_t off = below[lv.child[k]];
         const uint32_t t = lv.tag[k++];
-        if (pointer_halves(off) == 1) {
+        const uint64_t halves = pointer_halves(l + 1, off);
+        if (halves == 1) {
           header |= cube48_pack_code_short(s);
           put16(p++, cube48_pack_short(t, uint32_t(off)));
+        } else if (halves == 3) {
+          header |= cube48_pack_code_long(s, 0);
+          put16(p++, t << 10);
+          put16(p++, uint32_t(off) >> 16);
+          put16(p++, uint32_t(off));
         } else {
           header |= cube48_pack_code_long(s, uint32_t(off));
           const uint32_t v = cube48_pack_long(t, uint32_t(off));
@@ -148,7 +161,8 @@ void validate(const Structure& s) {
   const int n = info.levels - 1, leaf = n - 1;
   const ssv_buf_t b{w.data()};
   if (w.size() < 2 + uint64_t(n) || w[0] != uint32_t(n)) bad("level index does not match the header");
-  if (w[1] >= kCount) bad("bad root transform");
+  if ((w[1] & 63u) >= kCount || (w[1] & 0xC0u) != 0 || (w[1] >> 8 & 1u) != 0 || (n < 24 && (w[1] >> (8 + n)) != 0))
+    bad("bad root transform or level flags");
   const uint64_t halves = 2 * uint64_t(w.size());
   std::vector<uint64_t> start(size_t(n) + 1);
   for (int l = 0; l < n; ++l) start[size_t(l)] = w[2 + size_t(l)];
@@ -176,7 +190,9 @@ void validate(const Structure& s) {
     }
     const ssv_uint h = ssv_read16(b, ssv_uint(node));
     if (!h) bad("empty node at half-word " + std::to_string(node));
-    if (node + cube48_node_halves(h) > hi) bad("node at half-word " + std::to_string(node) + " runs past its level");
+    const ssv_uint wide = cube48_wide(b, ssv_uint(l) + 1u);
+    if (node + cube48_node_halves(h, wide) > hi) bad("node at half-word " + std::to_string(node) + " runs past its level");
+    if (wide && (h & (h >> 1) & 0x5555u)) bad("long pointer code 11 into a wide level at half-word " + std::to_string(node));
     const ssv_uint mask = cube48_child_mask(b, ssv_uint(l), ssv_uint(node));
     for (ssv_uint slot = 0; slot < 8; ++slot) {
       if (!(mask >> slot & 1u)) continue;

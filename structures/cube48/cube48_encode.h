@@ -9,6 +9,9 @@ namespace ssv::cube48 {
 inline constexpr Format kFormat = Format(7);  // the structure file's format code
 
 Structure encode(const Dag& dag, const EncodeInput& in);
+// The same, with every level of more than `wide_above` level-words wide (cube48_layout.h);
+// the plain one uses the two-half-word pointers' range, tests smaller values.
+Structure encode(const Dag& dag, const EncodeInput& in, uint64_t wide_above);
 // Throws FormatError unless every reachable pointer and transform is in range and the
 // node counts per level are the recorded ones.
 void validate(const Structure& s);

@@ -4,7 +4,9 @@
 
    Buffer of 32-bit words, read as 16-bit half-words where noted:
      word 0              n = L - 1 stored levels (0 .. L-2; level L-2 holds 4^3 bricks)
-     word 1              bits 0-5: transform of the root pointer; bits 6-31: 0
+     word 1              bits 0-5: transform of the root pointer; bits 6-7: 0;
+                         bit 8 + l: level l is wide (its long pointers take three
+                         half-words, below); levels of up to 2^27 level-words never are
      word 2 + l          start of level l, in half-words from the buffer start
                          (the brick level starts on an 8-byte boundary)
    Inner levels are arrays of half-words, the brick level of 64-bit bricks. Nodes are
@@ -19,7 +21,9 @@
      code 00: empty, nothing stored
      code 01: one half-word:   [15:10] transform, [9:0] offset
      code 1b: two half-words, high half first: [31:26] transform, [25:0] offset bits 0-25;
-              the code's low bit b is offset bit 26 (offsets below 2^27)
+              the code's low bit b is offset bit 26 (offsets below 2^27);
+              into a wide level, three half-words instead: [47:42] transform, [41:32] 0,
+              [31:0] offset, and b = 0 (a level past 2^27 level-words: 64K^3 scanned meshes)
    An offset counts level-words of the child level from that level's start (a brick is
    one level-word). A child's geometry is its pointer's transform applied to the stored
    node; along a path the transforms compose (the path's transform after the pointer's).
@@ -42,15 +46,19 @@ SSV_FUNC ssv_uint cube48_level_count(SSV_BUF buf) { return ssv_read32(buf, 0u); 
 SSV_FUNC ssv_uint cube48_level_start(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 2u + level); }
 SSV_FUNC ssv_uint cube48_root(SSV_BUF buf) { return cube48_level_start(buf, 0u); }
 SSV_FUNC ssv_uint cube48_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 63u; }
+/* 1 if level `level` is wide (pointers into it that are long take three half-words). */
+SSV_FUNC ssv_uint cube48_wide(SSV_BUF buf, ssv_uint level) { return (ssv_read32(buf, 1u) >> (8u + level)) & 1u; }
+SSV_FUNC ssv_uint cube48_pack_wide(ssv_uint level) { return 1u << (8u + level); }
 
-/* Half-words taken by the pointers of slots below `slot`, from the header codes. */
-SSV_FUNC ssv_uint cube48_pointer_halves_before(ssv_uint header, ssv_uint slot) {
+/* Half-words taken by the pointers of slots below `slot`, from the header codes, for
+   long pointers of 2 half-words, or 3 where `wide` (the children's level is wide). Copying
+   each code's high bit into its low bit makes a short code one set bit and a long one two. */
+SSV_FUNC ssv_uint cube48_pointer_halves_before(ssv_uint header, ssv_uint slot, ssv_uint wide) {
   ssv_uint below = (1u << (2u * slot)) - 1u;
-  ssv_uint hi = header & 0xAAAAu & below;
-  ssv_uint lo = header & 0x5555u & below & ~(hi >> 1u);
-  return 2u * ssv_popcount(hi) + ssv_popcount(lo);
+  ssv_uint n = ssv_popcount((header | ((header >> 1u) & 0x5555u)) & below);
+  return wide != 0u ? n + ssv_popcount(header & 0xAAAAu & below) : n;
 }
-SSV_FUNC ssv_uint cube48_node_halves(ssv_uint header) { return 1u + cube48_pointer_halves_before(header, 8u); }
+SSV_FUNC ssv_uint cube48_node_halves(ssv_uint header, ssv_uint wide) { return 1u + cube48_pointer_halves_before(header, 8u, wide); }
 
 SSV_FUNC ssv_uint cube48_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) {
   ssv_uint h = ssv_read16(buf, node);
@@ -71,18 +79,22 @@ SSV_FUNC ssv_uint cube48_has_child(SSV_BUF buf, ssv_uint level, ssv_uint node, s
 SSV_FUNC ssv_uint cube48_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot, SSV_OUT(ssv_uint) tag) {
   ssv_uint h = ssv_read16(buf, node);
   ssv_uint code = (h >> (2u * slot)) & 3u;
-  ssv_uint p = node + 1u + cube48_pointer_halves_before(h, slot);
+  ssv_uint child_level = level + 1u;
+  ssv_uint wide = cube48_wide(buf, child_level);
+  ssv_uint p = node + 1u + cube48_pointer_halves_before(h, slot, wide);
   ssv_uint offset;
   if (code == 1u) {
     ssv_uint v = ssv_read16(buf, p);
     tag = v >> 10u;
     offset = v & 0x3FFu;
+  } else if (wide != 0u) {
+    tag = ssv_read16(buf, p) >> 10u;
+    offset = (ssv_read16(buf, p + 1u) << 16u) | ssv_read16(buf, p + 2u);
   } else {
     ssv_uint v = (ssv_read16(buf, p) << 16u) | ssv_read16(buf, p + 1u);
     tag = v >> 26u;
     offset = (v & 0x3FFFFFFu) | ((code & 1u) << 26u);
   }
-  ssv_uint child_level = level + 1u;
   ssv_uint scale = child_level + 1u == cube48_level_count(buf) ? 4u : 1u;
   return cube48_level_start(buf, child_level) + offset * scale;
 }
