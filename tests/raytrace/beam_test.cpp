@@ -15,6 +15,7 @@
 #include "tests/test_build.h"
 #include "tests/test_formats.h"
 #include "tests/test_grids.h"
+#include "tests/test_hits.h"
 
 namespace ssv {
 namespace {
@@ -56,12 +57,7 @@ void expect_same_hit(const SsvHit& a, const SsvHit& b, const std::string& what) 
   ASSERT_EQ(b.bound_reached, 0u) << what;
   // A start rounded into the voxel hit costs one iteration, then walks from the entry.
   ASSERT_LE(b.iterations, a.iterations + 1) << what;
-  if (!a.hit) return;
-  ASSERT_EQ(a.x, b.x) << what;
-  ASSERT_EQ(a.y, b.y) << what;
-  ASSERT_EQ(a.z, b.z) << what;
-  ASSERT_EQ(a.t, b.t) << what;
-  ASSERT_EQ(a.axis, b.axis) << what;
+  ASSERT_NO_FATAL_FAILURE(test::expect_same_hit(a, b, what));
 }
 
 TEST(TraceFrom, AnyStartBeforeTheHitGivesTheSameHit) {

@@ -10,6 +10,7 @@
 #include "raytrace/render/render_gl.h"
 #include "tests/test_build.h"
 #include "tests/test_formats.h"
+#include "tests/test_hits.h"
 
 namespace ssv {
 namespace {
@@ -40,15 +41,11 @@ TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
         ASSERT_EQ(c.hits.size(), g.hits.size());
         size_t hits = 0, colour_off = 0;
         for (size_t i = 0; i < c.hits.size(); ++i) {
-          const SsvHit &a = c.hits[i], &b = g.hits[i];
-          ASSERT_EQ(a.hit, b.hit) << format_name(s.info().format) << " leaf " << leaf_side(s.info().leaf) << " " << scene << "/" << cam << " pixel " << i;
-          if (!a.hit) continue;
+          ASSERT_NO_FATAL_FAILURE(test::expect_same_hit(c.hits[i], g.hits[i], std::string(format_name(s.info().format)) + " leaf " +
+                                                      std::to_string(leaf_side(s.info().leaf)) + " " + scene + "/" + cam +
+                                                      " pixel " + std::to_string(i)));
+          if (!c.hits[i].hit) continue;
           ++hits;
-          ASSERT_EQ(a.x, b.x) << i;
-          ASSERT_EQ(a.y, b.y) << i;
-          ASSERT_EQ(a.z, b.z) << i;
-          ASSERT_EQ(a.t, b.t) << i;
-          ASSERT_EQ(a.axis, b.axis) << i;
           int worst = 0;
           for (int k = 0; k < 3; ++k)
             worst = std::max(worst, std::abs(int(c.rgba[i] >> (8 * k) & 0xFF) - int(g.rgba[i] >> (8 * k) & 0xFF)));

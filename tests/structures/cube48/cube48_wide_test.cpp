@@ -19,6 +19,7 @@
 #include "structures/structure_file.h"
 #include "structures/registry.h"
 #include "tests/test_build.h"
+#include "tests/test_hits.h"
 
 namespace ssv {
 namespace {
@@ -82,16 +83,8 @@ TEST(Cube48Wide, TracesTheSameOnBothBackends) {
       const RenderOutput c = render_cpu(*s, req), g = render_gl(*s, req);
       ASSERT_EQ(c.hits.size(), ref.hits.size());
       for (size_t i = 0; i < c.hits.size(); ++i) {
-        for (const RenderOutput* o : {&c, &g}) {
-          const SsvHit &a = o->hits[i], &b = ref.hits[i];
-          ASSERT_EQ(a.hit, b.hit) << cam << " pixel " << i << (o == &g ? " gl" : " cpu");
-          if (!a.hit) continue;
-          ASSERT_EQ(a.x, b.x) << i;
-          ASSERT_EQ(a.y, b.y) << i;
-          ASSERT_EQ(a.z, b.z) << i;
-          ASSERT_EQ(a.t, b.t) << i;
-          ASSERT_EQ(a.axis, b.axis) << i;
-        }
+        for (const RenderOutput* o : {&c, &g})
+          ASSERT_NO_FATAL_FAILURE(test::expect_same_hit(o->hits[i], ref.hits[i], cam + " pixel " + std::to_string(i) + (o == &g ? " gl" : " cpu")));
         hits += ref.hits[i].hit;
       }
     }
