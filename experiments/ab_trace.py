@@ -29,9 +29,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from report_stats import paired_ratio  # noqa: E402
 
 
-def run_arm(binary, path, extra, frames, png):
+def run_arm(binary, path, extra, frames, png, backend="cpu"):
     """(median frame seconds, process CPU seconds, hit hash) of one render."""
-    cmd = [binary, "render", path, "--backend", "cpu", "--frames", str(frames), "--json", "-o", png] + extra
+    cmd = [binary, "render", path, "--backend", backend, "--frames", str(frames), "--json", "-o", png] + extra
     with tempfile.TemporaryFile("w+") as out:
         proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.DEVNULL)
         _, status, usage = os.wait4(proc.pid, 0)
@@ -49,6 +49,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--frames", type=int, default=3, help="frames per render (their median is the round's time)")
+    ap.add_argument("--backend", choices=["cpu", "gl"], default="cpu",
+                    help="gl: frame times from GL timer queries; its CPU column is the whole process's")
     ap.add_argument("--ratio", action="append", default=[], metavar="A/B",
                     help="also report arm A against arm B (default: every arm against the first)")
     ap.add_argument("arms", nargs="+", help="LABEL=BINARY:FILE[:FLAGS], then -- and the render options")
@@ -70,7 +72,7 @@ def main():
         for r in range(args.rounds):
             order = arms if r % 2 == 0 else list(reversed(arms))
             for label, binary, path, flags in order:
-                t, c, h = run_arm(binary, path, extra + flags, args.frames, png)
+                t, c, h = run_arm(binary, path, extra + flags, args.frames, png, args.backend)
                 times[label].append(t)
                 cpu[label].append(c)
                 hashes[label].add(h)
