@@ -59,8 +59,11 @@ SSV_FUNC ssv_uint ssv_read16_pair(SSV_BUF buf, ssv_uint i) {
 SSV_FUNC ssv_uint ssv_read16(SSV_BUF buf, ssv_uint i) {
   return (ssv_read32(buf, i >> 1u) >> ((i & 1u) * 16u)) & 0xFFFFu;
 }
+/* One word read where the pair lies in one word (i even), two otherwise. */
 SSV_FUNC ssv_uint ssv_read16_pair(SSV_BUF buf, ssv_uint i) {
-  return (ssv_read16(buf, i) << 16u) | ssv_read16(buf, i + 1u);
+  ssv_uint w = ssv_read32(buf, i >> 1u);
+  if ((i & 1u) == 0u) return (w << 16u) | (w >> 16u);
+  return (w & 0xFFFF0000u) | (ssv_read32(buf, (i >> 1u) + 1u) & 0xFFFFu);
 }
 #endif
 
