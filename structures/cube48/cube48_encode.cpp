@@ -128,7 +128,7 @@ Structure encode(const Dag& dag, const EncodeInput& in, uint64_t wide_above) {
           put16(p++, cube48_pack_short(t, uint32_t(off)));
         } else if (halves == 3) {
           header |= cube48_pack_code_long(s, 0);
-          put16(p++, t << 10);
+          put16(p++, cube48_pack_wide_head(t));
           put16(p++, uint32_t(off) >> 16);
           put16(p++, uint32_t(off));
         } else {

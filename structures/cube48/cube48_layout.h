@@ -49,6 +49,8 @@ SSV_FUNC ssv_uint cube48_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 63
 /* 1 if level `level` is wide (pointers into it that are long take three half-words). */
 SSV_FUNC ssv_uint cube48_wide(SSV_BUF buf, ssv_uint level) { return (ssv_read32(buf, 1u) >> (8u + level)) & 1u; }
 SSV_FUNC ssv_uint cube48_pack_wide(ssv_uint level) { return 1u << (8u + level); }
+/* The first of a wide long pointer's three half-words; the offset's high and low halves follow. */
+SSV_FUNC ssv_uint cube48_pack_wide_head(ssv_uint t) { return t << 10u; }
 
 /* Half-words taken by the pointers of slots below `slot`, from the header codes, for
    long pointers of 2 half-words, or 3 where `wide` (the children's level is wide). Copying
