@@ -184,6 +184,8 @@ def read_cube48pt_bits(path, L):
     if levels != L:
         raise ValueError(f"{path}: {levels} levels, not a cube48pt file of {L} levels")
     lv = int(buf[0]) - 2
+    if int(buf[1]) & 64:  # relative (past 2^32 bits): d1 already counts from the level's start
+        return int(buf[3 + 4 * lv]), data_bytes
     return int(buf[3 + 4 * lv]) - int(buf[2 + 4 * lv]), data_bytes
 
 

@@ -22,17 +22,23 @@ void validate(const Structure& s) {
   const int n = info.levels - 1, leaf = n - 1;
   const ssv_buf_t b{w.data()};
   if (n < 1 || w.size() < 3 + 4 * uint64_t(n) || w[0] != uint32_t(n)) bad("level index does not match the header");
-  if (w[1] >= cube48::kCount) bad("bad root transform");
+  const bool rel = (w[1] & CUBE48PT_FLAG_RELATIVE) != 0;
+  if ((w[1] & ~CUBE48PT_FLAG_RELATIVE) >= cube48::kCount) bad("bad root transform or flags");
   // The last word is the zero word that two-word reads may touch.
   const uint64_t end = 32 * (uint64_t(w.size()) - 1);
+  // Per level: absolute bit positions of its nodes (d0) and table (d1); the word its
+  // positions count from (base); the position of its first node (first).
   std::vector<uint64_t> d0(static_cast<size_t>(n)), d1(static_cast<size_t>(n)), entry(static_cast<size_t>(n), 0);
+  std::vector<ssv_uint> base(static_cast<size_t>(n)), first(static_cast<size_t>(n));
   uint64_t expect = 32 * (2 + 4 * uint64_t(n));
   for (int l = 0; l < n; ++l) {
     const ssv_uint lv = ssv_uint(l);
-    d0[size_t(l)] = cube48pt_level_start(b, lv);
-    d1[size_t(l)] = cube48pt_table_start(b, lv);
+    base[size_t(l)] = cube48pt_base(b, lv);
+    first[size_t(l)] = cube48pt_level_start(b, lv);
+    d0[size_t(l)] = 32 * uint64_t(base[size_t(l)]) + first[size_t(l)];
+    d1[size_t(l)] = 32 * uint64_t(base[size_t(l)]) + cube48pt_table_start(b, lv);
     const ssv_uint widths = cube48pt_widths(b, lv), entries = cube48pt_table_size(b, lv);
-    if (l == leaf) expect = (expect + 63) & ~uint64_t(63);
+    if (l == leaf || rel) expect = (expect + 63) & ~uint64_t(63);
     if (d0[size_t(l)] != expect || d1[size_t(l)] < d0[size_t(l)])
       bad("level " + std::to_string(l) + " does not follow the one before");
     if (l == leaf) {
@@ -48,64 +54,68 @@ void validate(const Structure& s) {
       bad("table of level " + std::to_string(l) + " overflows its classes");
     entry[size_t(l)] = 6 + o;
     expect = d1[size_t(l)] + entries * entry[size_t(l)];
-    if (expect > end) bad("table of level " + std::to_string(l) + " runs past the buffer");
+    if (expect > end || (rel && expect - d0[size_t(l)] + 32 > 0xFFFFFFFFull))
+      bad("table of level " + std::to_string(l) + " runs past the buffer");
   }
   if (w.back() != 0) bad("missing end word");
   const uint64_t bricks = (d1[size_t(leaf)] - d0[size_t(leaf)]) / 64;
   std::vector<bool> seen(size_t(end), false);
   std::vector<uint64_t> count(static_cast<size_t>(n), 0);
-  std::vector<std::pair<uint64_t, int>> todo{{d0[0], 0}};
+  // Nodes by (level, position in the level's frame); `seen` by absolute bit.
+  std::vector<std::pair<ssv_uint, int>> todo{{first[0], 0}};
   while (!todo.empty()) {
     auto [node, l] = todo.back();
     todo.pop_back();
-    if (seen[size_t(node)]) continue;
-    seen[size_t(node)] = true;
+    const ssv_uint bw = base[size_t(l)];
+    const uint64_t abs = 32 * uint64_t(bw) + node;
+    if (abs >= end) bad("pointer past the buffer at level " + std::to_string(l));
+    if (seen[size_t(abs)]) continue;
+    seen[size_t(abs)] = true;
     ++count[size_t(l)];
-    const std::string at = " at bit " + std::to_string(node);
+    const std::string at = " at bit " + std::to_string(abs);
     if (l == leaf) {
-      if (w[size_t(node / 32)] == 0 && w[size_t(node / 32) + 1] == 0) bad("empty brick" + at);
+      if (w[size_t(abs / 32)] == 0 && w[size_t(abs / 32) + 1] == 0) bad("empty brick" + at);
       continue;
     }
     const uint64_t hi = d1[size_t(l)];
-    if (node < d0[size_t(l)] || node + 8 > hi) bad("node outside level " + std::to_string(l) + at);
-    const ssv_uint mask = cube48pt_child_mask(b, ssv_uint(l), ssv_uint(node));
+    if (abs < d0[size_t(l)] || abs + 8 > hi) bad("node outside level " + std::to_string(l) + at);
+    const ssv_uint mask = cube48pt_child_mask(b, ssv_uint(l), node);
     if (!mask) bad("empty node" + at);
-    if (node + 8 + 2 * uint64_t(std::popcount(mask)) > hi || node + cube48pt_node_bits(b, ssv_uint(l), ssv_uint(node)) > hi)
+    if (abs + 8 + 2 * uint64_t(std::popcount(mask)) > hi || abs + cube48pt_node_bits(b, ssv_uint(l), node) > hi)
       bad("node runs past its level" + at);
     const ssv_uint entries = cube48pt_table_size(b, ssv_uint(l));
-    const ssv_uint codes = cube48pt_bits(b, ssv_uint(node) + 8u, 2u * ssv_uint(std::popcount(mask)));
+    const ssv_uint codes = cube48pt_bits(b, bw, node + 8u, 2u * ssv_uint(std::popcount(mask)));
     unsigned j = 0;
     for (ssv_uint slot = 0; slot < 8; ++slot) {
       if (!(mask >> slot & 1u)) continue;
       const ssv_uint c = codes >> (2 * j++) & 3u;
       // Where the pointer lies (in the node or its table entry), checked before the read.
       const ssv_uint widths = cube48pt_widths(b, ssv_uint(l));
-      const uint64_t head = node + 8 + 2 * uint64_t(std::popcount(mask));
-      uint64_t p = head + cube48pt_fields_bits(widths, codes, j - 1);
+      const ssv_uint head = node + 8u + 2u * ssv_uint(std::popcount(mask));
+      ssv_uint p = head + cube48pt_fields_bits(widths, codes, j - 1);
       const bool run = c == CUBE48PT_RUN && cube48pt_has_runs(widths);
       if (c != CUBE48PT_DIRECT && !run) {
-        uint64_t i = cube48pt_bits(b, ssv_uint(p), cube48pt_field_bits(widths, c));
+        uint64_t i = cube48pt_bits(b, bw, p, cube48pt_field_bits(widths, c));
         if (c > 0) i += uint64_t(1) << (widths & 31u);
         if (c > 1) i += uint64_t(1) << (widths >> 5 & 31u);
         if (i >= entries) bad("table index " + std::to_string(i) + " past the table" + at);
-        p = d1[size_t(l)] + i * entry[size_t(l)];
+        p = cube48pt_table_start(b, ssv_uint(l)) + ssv_uint(i * entry[size_t(l)]);
       }
       uint64_t offset = 0;
       if (run) {
-        const ssv_uint first = cube48pt_run_first(codes, j - 1);
+        const ssv_uint f = cube48pt_run_first(codes, j - 1);
         const ssv_uint o = cube48pt_offset_bits(widths);
-        offset = first == 8u ? cube48pt_bits(b, ssv_uint(p), o)
-                             : uint64_t(cube48pt_bits(b, ssv_uint(head + cube48pt_fields_bits(widths, codes, first)), o)) +
-                                   cube48pt_bits(b, ssv_uint(p), cube48pt_delta_bits(widths));
+        offset = f == 8u ? cube48pt_bits(b, bw, p, o)
+                         : uint64_t(cube48pt_bits(b, bw, head + cube48pt_fields_bits(widths, codes, f), o)) +
+                               cube48pt_bits(b, bw, p, cube48pt_delta_bits(widths));
       } else {
-        offset = cube48pt_bits(b, ssv_uint(p) + 6u, ssv_uint(entry[size_t(l)] - 6));
-        if (cube48pt_bits(b, ssv_uint(p), 6u) >= cube48::kCount) bad("bad transform" + at);
+        offset = cube48pt_bits(b, bw, p + 6u, ssv_uint(entry[size_t(l)] - 6));
+        if (cube48pt_bits(b, bw, p, 6u) >= cube48::kCount) bad("bad transform" + at);
       }
       const uint64_t units = l + 1 == leaf ? bricks : d1[size_t(l) + 1] - d0[size_t(l) + 1];
       if (offset >= units) bad("pointer past level " + std::to_string(l + 1) + at);
       ssv_uint tag = 0;
-      const uint64_t child = cube48pt_child(b, ssv_uint(l), ssv_uint(node), slot, tag);
-      todo.push_back({child, l + 1});
+      todo.push_back({cube48pt_child(b, ssv_uint(l), node, slot, tag), l + 1});
     }
   }
   for (int l = 0; l < n; ++l)

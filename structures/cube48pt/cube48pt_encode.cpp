@@ -157,7 +157,7 @@ unsigned choose_delta_bits(const std::vector<uint64_t>& deltas, unsigned offset_
   return best;
 }
 
-Structure encode(Dag dag, const EncodeInput& in, bool coded) {
+Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
   const int L = int(dag.levels.size());
   if (L < 2) throw UsageError("cube48pt: at least 2 levels");
   const int leaf = L - 2, n = L - 1;
@@ -315,27 +315,43 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded) {
       at += size[size_t(l)][id];
     }
   }
+  // Absolute bit positions of each level's nodes (d0) and table (d1). A buffer past 2^32
+  // bits is relative: each level starts on a 64-bit boundary, and its positions count from
+  // its first word.
   std::vector<uint64_t> d0(static_cast<size_t>(n)), d1(static_cast<size_t>(n));
-  uint64_t at = 32 * (2 + 4 * uint64_t(n)), data_bits = 0;
-  for (int l = 0; l < leaf; ++l) {
-    d0[size_t(l)] = at;
-    d1[size_t(l)] = at + node_bits[size_t(l)];
-    const uint64_t table = code[size_t(l)].entries * (6 + code[size_t(l)].offset_bits);
-    at = d1[size_t(l)] + table;
-    data_bits += node_bits[size_t(l)] + table;
+  uint64_t at = 0, data_bits = 0;
+  auto place = [&](bool rel) {
+    at = 32 * (2 + 4 * uint64_t(n));
+    data_bits = 0;
+    for (int l = 0; l < leaf; ++l) {
+      if (rel) at = (at + 63) & ~uint64_t(63);
+      d0[size_t(l)] = at;
+      d1[size_t(l)] = at + node_bits[size_t(l)];
+      const uint64_t table = code[size_t(l)].entries * (6 + code[size_t(l)].offset_bits);
+      at = d1[size_t(l)] + table;
+      data_bits += node_bits[size_t(l)] + table;
+    }
+    at = (at + 63) & ~uint64_t(63);
+    d0[size_t(leaf)] = at;
+    at += 64 * bricks;
+    d1[size_t(leaf)] = at;
+  };
+  place(relative);
+  if (!relative && at + 32 > 0xFFFFFFFFull) place(relative = true);
+  if (relative) {
+    for (int l = 0; l < n; ++l) {
+      const uint64_t extent = (l + 1 < n ? d0[size_t(l) + 1] : at) - d0[size_t(l)];
+      if (extent + 32 > 0xFFFFFFFFull) throw LimitError("cube48pt: level " + std::to_string(l) + " is over 2^32 bits");
+    }
+    if (at / 32 + 1 > 0xFFFFFFFFull) throw LimitError("cube48pt: " + std::to_string(at) + " bits exceed the 32-bit word index range");
   }
-  at = (at + 63) & ~uint64_t(63);
-  d0[size_t(leaf)] = at;
-  at += 64 * bricks;
-  d1[size_t(leaf)] = at;
-  if (at + 32 > 0xFFFFFFFFull) throw LimitError("cube48pt: " + std::to_string(at) + " bits exceed the 32-bit bit index range");
   std::vector<uint32_t> words(size_t((at + 31) / 32 + 1), 0);
   words[0] = uint32_t(n);
-  words[1] = dag.root_tag;
+  words[1] = dag.root_tag | (relative ? CUBE48PT_FLAG_RELATIVE : 0u);
   for (int l = 0; l < n; ++l) {
     const LevelCode& c = code[size_t(l)];
-    words[2 + 4 * size_t(l)] = uint32_t(d0[size_t(l)]);
-    words[3 + 4 * size_t(l)] = uint32_t(d1[size_t(l)]);
+    words[2 + 4 * size_t(l)] = uint32_t(relative ? d0[size_t(l)] / 32 : d0[size_t(l)]);
+    words[3 + 4 * size_t(l)] = uint32_t(relative ? d1[size_t(l)] - d0[size_t(l)] : d1[size_t(l)]);
     if (l < leaf) {
       words[4 + 4 * size_t(l)] = cube48pt_pack_widths(c.w[0], c.w[1], c.runs ? c.delta_bits : c.w[2], c.offset_bits) | (c.runs ? 0u : CUBE48PT_TABLE3);
       words[5 + 4 * size_t(l)] = uint32_t(c.entries);

@@ -34,7 +34,9 @@ unsigned choose_delta_bits(const std::vector<uint64_t>& deltas, unsigned offset_
 // `coded` off: no tables and no runs, every pointer direct (the tests' reference for
 // what the frequency code saves). The graph is taken by value: the encoder rewrites it
 // (reframes singly referenced nodes), so a caller done with it moves it in.
-Structure encode(cube48::Dag dag, const EncodeInput& in, bool coded = true);
+// relative: lay the buffer out relative (cube48pt_layout.h) even where it fits 2^32 bits
+// (tests); a larger one always is.
+Structure encode(cube48::Dag dag, const EncodeInput& in, bool coded = true, bool relative = false);
 // Throws FormatError unless the descriptors, every reachable pointer, table index and
 // transform are in range and the node counts per level are the recorded ones.
 void validate(const Structure& s);

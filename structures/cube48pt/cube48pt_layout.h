@@ -20,12 +20,15 @@
    brick stored in its most referenced frame, so transforms stay 6 bits.
 
    Buffer of 32-bit words; positions are bit indices from the buffer start (bit b is bit
-   b % 32 of word b / 32), so a buffer holds at most 2^32 bits:
+   b % 32 of word b / 32), or, in a relative buffer (word 1 bit 6: one of more than 2^32
+   bits, 64K^3 scanned meshes), from the first word of the position's level, each level
+   then starting on a 64-bit boundary and holding under 2^32 bits:
      word 0          n = L - 1 stored levels (0 .. L-2; level L-2 holds the 4^3 bricks)
-     word 1          bits 0-5: transform of the root pointer; bits 6-31: 0
+     word 1          bits 0-5: transform of the root pointer; bit 6: relative; bits 7-31: 0
      words 2 + 4l .. 5 + 4l, the descriptor of level l:
-       d0            bit position of the level's first node
-       d1            bit position of the level's pointer table (its end of nodes)
+       d0            bit position of the level's first node (relative: its word index)
+       d1            bit position of the level's pointer table (its end of nodes;
+                     relative: counted from the level's first word)
        d2            bits 0-4 w0, 5-9 w1: index widths of classes 0 and 1 of the level's
                      pointers; bits 10-15 r: delta width of a run, or (bit 22 set) bits
                      10-14 w2: index width of class 3; bits 16-21 o: offset width of a
@@ -60,16 +63,17 @@
 #define CUBE48PT_DIRECT 2u
 #define CUBE48PT_RUN 3u
 #define CUBE48PT_TABLE3 0x400000u
+#define CUBE48PT_FLAG_RELATIVE 64u
 
 /* Field packers, used by the encoder so the bits are written where this header reads them. */
 SSV_FUNC ssv_uint cube48pt_pack_widths(ssv_uint w0, ssv_uint w1, ssv_uint r, ssv_uint o) {
   return w0 | (w1 << 5u) | (r << 10u) | (o << 16u);
 }
 
-/* w bits (0..32) at bit position pos; the buffer ends with a zero word so pos + w may
-   reach its last bit. */
-SSV_FUNC ssv_uint cube48pt_bits(SSV_BUF buf, ssv_uint pos, ssv_uint w) {
-  ssv_uint i = pos >> 5u;
+/* w bits (0..32) at bit position pos of a level whose positions count from word `base`;
+   the buffer ends with a zero word so pos + w may reach its last bit. */
+SSV_FUNC ssv_uint cube48pt_bits(SSV_BUF buf, ssv_uint base, ssv_uint pos, ssv_uint w) {
+  ssv_uint i = base + (pos >> 5u);
   ssv_uint sh = pos & 31u;
   ssv_uint v = ssv_read32(buf, i) >> sh;
   if (sh != 0u && sh + w > 32u) v |= ssv_read32(buf, i + 1u) << (32u - sh);
@@ -77,7 +81,15 @@ SSV_FUNC ssv_uint cube48pt_bits(SSV_BUF buf, ssv_uint pos, ssv_uint w) {
 }
 
 SSV_FUNC ssv_uint cube48pt_level_count(SSV_BUF buf) { return ssv_read32(buf, 0u); }
-SSV_FUNC ssv_uint cube48pt_level_start(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 2u + 4u * level); }
+SSV_FUNC ssv_uint cube48pt_relative(SSV_BUF buf) { return (ssv_read32(buf, 1u) & CUBE48PT_FLAG_RELATIVE) != 0u ? 1u : 0u; }
+/* The word the level's positions count from: 0, or its first word in a relative buffer. */
+SSV_FUNC ssv_uint cube48pt_base(SSV_BUF buf, ssv_uint level) {
+  return cube48pt_relative(buf) != 0u ? ssv_read32(buf, 2u + 4u * level) : 0u;
+}
+/* Position of the level's first node: its d0, or 0 in a relative buffer. */
+SSV_FUNC ssv_uint cube48pt_level_start(SSV_BUF buf, ssv_uint level) {
+  return cube48pt_relative(buf) != 0u ? 0u : ssv_read32(buf, 2u + 4u * level);
+}
 SSV_FUNC ssv_uint cube48pt_table_start(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 3u + 4u * level); }
 SSV_FUNC ssv_uint cube48pt_widths(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 4u + 4u * level); }
 SSV_FUNC ssv_uint cube48pt_table_size(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 5u + 4u * level); }
@@ -118,24 +130,28 @@ SSV_FUNC ssv_uint cube48pt_run_first(ssv_uint codes, ssv_uint j) {
 
 /* Size in bits of the inner node at bit `node` of `level`. */
 SSV_FUNC ssv_uint cube48pt_node_bits(SSV_BUF buf, ssv_uint level, ssv_uint node) {
-  ssv_uint k = ssv_popcount(cube48pt_bits(buf, node, 8u));
-  ssv_uint codes = cube48pt_bits(buf, node + 8u, 2u * k);
+  ssv_uint base = cube48pt_base(buf, level);
+  ssv_uint k = ssv_popcount(cube48pt_bits(buf, base, node, 8u));
+  ssv_uint codes = cube48pt_bits(buf, base, node + 8u, 2u * k);
   return 8u + 2u * k + cube48pt_fields_bits(cube48pt_widths(buf, level), codes, k);
 }
 
-SSV_FUNC ssv_uint cube48pt_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) { return cube48pt_bits(buf, node, 8u); }
+SSV_FUNC ssv_uint cube48pt_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) {
+  return cube48pt_bits(buf, cube48pt_base(buf, level), node, 8u);
+}
 
 SSV_FUNC ssv_uint cube48pt_has_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot) {
-  return (cube48pt_bits(buf, node, 8u) >> slot) & 1u;
+  return (cube48pt_bits(buf, cube48pt_base(buf, level), node, 8u) >> slot) & 1u;
 }
 
 /* Bit position of stored child `slot` (present) of the inner node at bit `node` of
    `level`, and the pointer's transform in `tag`. */
 SSV_FUNC ssv_uint cube48pt_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot, SSV_OUT(ssv_uint) tag) {
-  ssv_uint mask = cube48pt_bits(buf, node, 8u);
+  ssv_uint base = cube48pt_base(buf, level);
+  ssv_uint mask = cube48pt_bits(buf, base, node, 8u);
   ssv_uint k = ssv_popcount(mask);
   ssv_uint j = ssv_popcount(mask & ((1u << slot) - 1u));
-  ssv_uint codes = cube48pt_bits(buf, node + 8u, 2u * k);
+  ssv_uint codes = cube48pt_bits(buf, base, node + 8u, 2u * k);
   ssv_uint widths = cube48pt_widths(buf, level);
   ssv_uint c = (codes >> (2u * j)) & 3u;
   ssv_uint head = node + 8u + 2u * k;
@@ -144,7 +160,7 @@ SSV_FUNC ssv_uint cube48pt_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv
   ssv_uint offset;
   ssv_uint runs = cube48pt_has_runs(widths);
   if (c != CUBE48PT_DIRECT && (c != CUBE48PT_RUN || runs == 0u)) {
-    ssv_uint i = cube48pt_bits(buf, p, cube48pt_field_bits(widths, c));
+    ssv_uint i = cube48pt_bits(buf, base, p, cube48pt_field_bits(widths, c));
     if (c > 0u) i += 1u << (widths & 31u);
     if (c > 1u) i += 1u << ((widths >> 5u) & 31u);
     p = cube48pt_table_start(buf, level) + i * (6u + o);
@@ -153,14 +169,14 @@ SSV_FUNC ssv_uint cube48pt_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv
     tag = 0u;
     ssv_uint first = cube48pt_run_first(codes, j);
     if (first == 8u) {
-      offset = cube48pt_bits(buf, p, o);
+      offset = cube48pt_bits(buf, base, p, o);
     } else {
-      ssv_uint base = cube48pt_bits(buf, head + cube48pt_fields_bits(widths, codes, first), o);
-      offset = base + cube48pt_bits(buf, p, cube48pt_delta_bits(widths));
+      ssv_uint run_base = cube48pt_bits(buf, base, head + cube48pt_fields_bits(widths, codes, first), o);
+      offset = run_base + cube48pt_bits(buf, base, p, cube48pt_delta_bits(widths));
     }
   } else {
-    tag = cube48pt_bits(buf, p, 6u);
-    offset = cube48pt_bits(buf, p + 6u, o);
+    tag = cube48pt_bits(buf, base, p, 6u);
+    offset = cube48pt_bits(buf, base, p + 6u, o);
   }
   ssv_uint child_level = level + 1u;
   ssv_uint scale = child_level + 1u == cube48pt_level_count(buf) ? 64u : 1u;
@@ -169,8 +185,9 @@ SSV_FUNC ssv_uint cube48pt_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv
 
 /* The 4^3 brick at bit `node` (64-bit aligned) of level L-2, in its stored frame. */
 SSV_FUNC void cube48pt_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SSV_OUT(ssv_uint) hi) {
-  lo = ssv_read32(buf, node >> 5u);
-  hi = ssv_read32(buf, (node >> 5u) + 1u);
+  ssv_uint w = cube48pt_base(buf, cube48pt_level_count(buf) - 1u) + (node >> 5u);
+  lo = ssv_read32(buf, w);
+  hi = ssv_read32(buf, w + 1u);
 }
 
 /* The traversal's transform interface: cube48's group. */
