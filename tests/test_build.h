@@ -8,6 +8,7 @@
 
 #include "builders/mesh/scene_load.h"
 #include "builders/voxelize/voxelize.h"
+#include "structures/decode.h"
 #include "structures/encode_all.h"
 #include "tests/test_grids.h"
 
@@ -64,6 +65,13 @@ inline size_t both_leaves_count(const std::vector<Format>& formats) {
   size_t n = 0;
   for (Format f : formats) n += format_reads_leaf_size(f) ? 2 : 1;
   return n;
+}
+
+// The voxels a structure decodes to, as sorted Morton codes (to_codes of its bricks).
+inline std::vector<uint64_t> decoded_codes(const Structure& s) {
+  std::vector<Brick> all;
+  decode_bricks(s, [&](std::span<const Brick> b) { all.insert(all.end(), b.begin(), b.end()); });
+  return to_codes(all);
 }
 
 }  // namespace ssv::test

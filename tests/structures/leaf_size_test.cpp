@@ -42,11 +42,7 @@ Encoded encode(const std::vector<uint64_t>& codes, int levels, Format f, std::op
   return e;
 }
 
-std::vector<uint64_t> decoded(const Structure& s) {
-  std::vector<Brick> all;
-  decode_bricks(s, [&](std::span<const Brick> b) { all.insert(all.end(), b.begin(), b.end()); });
-  return test::to_codes(all);
-}
+std::vector<uint64_t> decoded(const Structure& s) { return test::decoded_codes(s); }
 
 const DagCommon& graph_of(const Encoded& e, Format f) {
   switch (format_entry(f).graph) {

@@ -104,11 +104,7 @@ Built build(const std::vector<uint64_t>& codes, int levels) {
   return {std::move(x.r), std::move(all[0]), test::to_codes(test::to_bricks(codes))};
 }
 
-std::vector<uint64_t> decoded(const Structure& s) {
-  std::vector<Brick> all;
-  decode_bricks(s, [&](std::span<const Brick> b) { all.insert(all.end(), b.begin(), b.end()); });
-  return test::to_codes(all);
-}
+std::vector<uint64_t> decoded(const Structure& s) { return test::decoded_codes(s); }
 
 TEST(Cube48Group, IsAGroupOf48DistinctTransforms) {
   std::set<std::vector<unsigned>> maps;

@@ -24,11 +24,7 @@
 namespace ssv {
 namespace {
 
-std::vector<uint64_t> decoded(const Structure& s) {
-  std::vector<Brick> all;
-  decode_bricks(s, [&](std::span<const Brick> b) { all.insert(all.end(), b.begin(), b.end()); });
-  return test::to_codes(all);
-}
+std::vector<uint64_t> decoded(const Structure& s) { return test::decoded_codes(s); }
 
 struct Encodings {
   std::vector<uint64_t> codes;
@@ -71,24 +67,10 @@ TEST(Cube48Wide, TracesTheSameOnBothBackends) {
   std::string why;
   ASSERT_TRUE(gl::GlContext::available(&why)) << why;
   const Encodings e = encodings("atrium", 8);
-  for (const std::string cam : {"overview", "inside"}) {
-    RenderRequest req;
-    req.width = 64;
-    req.height = 48;
-    req.threads = 2;
-    req.view = named_view("proc:atrium", cam);
-    const RenderOutput ref = render_cpu(e.narrow, req);
+  for (const Structure* s : {&e.wide, &e.some}) {
     size_t hits = 0;
-    for (const Structure* s : {&e.wide, &e.some}) {
-      const RenderOutput c = render_cpu(*s, req), g = render_gl(*s, req);
-      ASSERT_EQ(c.hits.size(), ref.hits.size());
-      for (size_t i = 0; i < c.hits.size(); ++i) {
-        for (const RenderOutput* o : {&c, &g})
-          ASSERT_NO_FATAL_FAILURE(test::expect_same_hit(o->hits[i], ref.hits[i], cam + " pixel " + std::to_string(i) + (o == &g ? " gl" : " cpu")));
-        hits += ref.hits[i].hit;
-      }
-    }
-    EXPECT_GT(hits, ref.hits.size() / 10) << cam << ": too few hits to compare";
+    ASSERT_NO_FATAL_FAILURE(test::expect_same_frames(e.narrow, *s, "atrium", hits));
+    EXPECT_GT(hits, 2u * 64u * 48u / 10) << "too few hits to compare";
   }
 }
 

@@ -39,11 +39,7 @@ Built build(const std::vector<uint64_t>& codes, int levels) {
   return {std::move(all[0]), std::move(all[1]), cube48::reduce(plain_graph(x.r)), x.in, test::to_codes(test::to_bricks(codes))};
 }
 
-std::vector<uint64_t> decoded(const Structure& s) {
-  std::vector<Brick> all;
-  decode_bricks(s, [&](std::span<const Brick> b) { all.insert(all.end(), b.begin(), b.end()); });
-  return test::to_codes(all);
-}
+std::vector<uint64_t> decoded(const Structure& s) { return test::decoded_codes(s); }
 
 // The same motif in every 8^3 block at a random one of the 48 symmetries: references
 // concentrate on few (child, transform) pairs, so the tables are used.
