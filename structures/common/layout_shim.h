@@ -67,6 +67,14 @@ SSV_FUNC ssv_uint ssv_read16_pair(SSV_BUF buf, ssv_uint i) {
 }
 #endif
 
+/* Half-words taken by the pointers of slots below `slot` of a compact-layout header (2-bit
+   code per slot: 00 none, 01 one half-word, 1b two; SSVDAG, cube48). Copying each code's
+   high bit into its low bit turns 01 into one set bit and 1b into two: one popcount. */
+SSV_FUNC ssv_uint ssv_code_halves_before(ssv_uint header, ssv_uint slot) {
+  ssv_uint below = (1u << (2u * slot)) - 1u;
+  return ssv_popcount((header | ((header >> 1u) & 0x5555u)) & below);
+}
+
 /* Voxel v (6-bit Morton index in its 4^3 brick) of a brick stored as two words, seen
    through reflection state t: mirroring axis a flips index bits a and a+3. */
 SSV_FUNC ssv_uint ssv_brick_voxel(ssv_uint lo, ssv_uint hi, ssv_uint v, ssv_uint t) {

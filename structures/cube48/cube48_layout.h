@@ -53,12 +53,10 @@ SSV_FUNC ssv_uint cube48_pack_wide(ssv_uint level) { return 1u << (8u + level); 
 SSV_FUNC ssv_uint cube48_pack_wide_head(ssv_uint t) { return t << 10u; }
 
 /* Half-words taken by the pointers of slots below `slot`, from the header codes, for
-   long pointers of 2 half-words, or 3 where `wide` (the children's level is wide). Copying
-   each code's high bit into its low bit makes a short code one set bit and a long one two. */
+   long pointers of 2 half-words, or 3 where `wide` (the children's level is wide). */
 SSV_FUNC ssv_uint cube48_pointer_halves_before(ssv_uint header, ssv_uint slot, ssv_uint wide) {
-  ssv_uint below = (1u << (2u * slot)) - 1u;
-  ssv_uint n = ssv_popcount((header | ((header >> 1u) & 0x5555u)) & below);
-  return wide != 0u ? n + ssv_popcount(header & 0xAAAAu & below) : n;
+  ssv_uint n = ssv_code_halves_before(header, slot);
+  return wide != 0u ? n + ssv_popcount(header & 0xAAAAu & ((1u << (2u * slot)) - 1u)) : n;
 }
 SSV_FUNC ssv_uint cube48_node_halves(ssv_uint header, ssv_uint wide) { return 1u + cube48_pointer_halves_before(header, 8u, wide); }
 

@@ -51,12 +51,7 @@ SSV_FUNC ssv_uint ssvdag_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 7u
 SSV_FUNC ssv_uint ssvdag_leaf2(SSV_BUF buf) { return (ssv_read32(buf, 1u) & SSVDAG_FLAG_LEAF2) != 0u ? 1u : 0u; }
 
 /* Half-words taken by the pointers of slots below `slot`, from the header codes. */
-SSV_FUNC ssv_uint ssvdag_pointer_halves_before(ssv_uint header, ssv_uint slot) {
-  /* Copying each code's high bit into its low bit turns 01 into one set bit and 1b into
-     two: one popcount counts the half-words. */
-  ssv_uint below = (1u << (2u * slot)) - 1u;
-  return ssv_popcount((header | ((header >> 1u) & 0x5555u)) & below);
-}
+SSV_FUNC ssv_uint ssvdag_pointer_halves_before(ssv_uint header, ssv_uint slot) { return ssv_code_halves_before(header, slot); }
 
 /* Half-words of a whole inner node: header plus all pointers. */
 SSV_FUNC ssv_uint ssvdag_node_halves(ssv_uint header) { return 1u + ssvdag_pointer_halves_before(header, 8u); }
