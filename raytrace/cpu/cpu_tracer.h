@@ -16,6 +16,7 @@ namespace ssv {
 
 using rt::SsvHit;
 using rt::SsvRay;
+using rt::SsvWalk;
 
 SsvHit trace_ray(const Structure& s, const SsvRay& ray);
 

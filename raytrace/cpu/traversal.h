@@ -36,6 +36,7 @@ struct Traversal {
 #define SSV_TFUNC static
 #define SSV_PRECISE
 #define SSV_INF std::numeric_limits<float>::infinity()
+#define SSV_INOUT(T) T&
 #define FMT_ROOT(b) F::root(b)
 #define FMT_ROOT_TAG(b) F::root_tag(b)
 #define FMT_HAS_CHILD(b, l, n, s) F::has_child(b, l, n, s)
@@ -47,6 +48,7 @@ struct Traversal {
 #undef SSV_TFUNC
 #undef SSV_PRECISE
 #undef SSV_INF
+#undef SSV_INOUT
 #undef FMT_ROOT
 #undef FMT_ROOT_TAG
 #undef FMT_HAS_CHILD
@@ -112,10 +114,10 @@ template <class F>
 void trace_rays_with(const Structure& s, std::span<const SsvRay> rays, SsvHit* out, const float* tstart) {
   const ssv_buf_t b{s.words().data()};
   const uint32_t levels = uint32_t(s.info().levels);
-  if (tstart)
-    for (size_t i = 0; i < rays.size(); ++i) out[i] = rt::Traversal<F>::ssv_trace_from(b, levels, rays[i], tstart[i]);
-  else
-    for (size_t i = 0; i < rays.size(); ++i) out[i] = rt::Traversal<F>::ssv_trace(b, levels, rays[i]);
+  // Neighbouring rays share most of their path from the root: each walk starts from the
+  // stack the previous one left (traverse.h, SsvWalk), with the same result as a cold one.
+  SsvWalk w = rt::Traversal<F>::ssv_walk_cold();
+  for (size_t i = 0; i < rays.size(); ++i) out[i] = rt::Traversal<F>::ssv_walk(b, levels, rays[i], tstart ? tstart[i] : 0.0f, w);
 }
 
 // What a traversable structure registers as its tracer: `.trace = trace_with<Traits>`.

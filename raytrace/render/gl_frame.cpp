@@ -78,7 +78,8 @@ std::string program_source(Format f, bool shading, size_t chunks, int chunk_shif
       "layout(local_size_x = " + std::to_string(kGroup) + ") in;\n"
       "#define SSV_PRECISE precise\n"
       "#define SSV_INF uintBitsToFloat(0x7F800000u)\n"
-      "#define SSV_TFUNC\n" + words_source(chunks, chunk_shift);
+      "#define SSV_TFUNC\n"
+      "#define SSV_INOUT(T) inout T\n" + words_source(chunks, chunk_shift);
   s += inline_embedded("raytrace/shaders/trace_types.h");
   s += "layout(std430, binding = 1) readonly buffer SsvRays { SsvRay ssv_rays[]; };\n"
        "layout(std430, binding = 2) buffer SsvHits { SsvHit ssv_hits[]; };\n"

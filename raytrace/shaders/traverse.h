@@ -17,8 +17,8 @@
                               `state` holds (a leaf voxel maps bit plane by bit plane)
    which default to the reflections' XOR. A state is a transform of the stored node into
    the walk's frame; the ray's mirror is composed onto the root's tag as a reflection.
-   the shims SSV_PRECISE and SSV_INF, and SSV_TFUNC, the qualifier of its functions (static inside the C++ template that
-   includes it, empty in GLSL). Rays with negative direction components are mirrored into
+   the shims SSV_PRECISE and SSV_INF, SSV_TFUNC, the qualifier of its functions (static inside the C++ template that
+   includes it, empty in GLSL), and SSV_INOUT(T), a parameter passed both ways (T& in C++, inout T in GLSL). Rays with negative direction components are mirrored into
    the positive octant, and the mirror is applied as a reflection of the root (the same
    mechanism as the SSVDAG tags), so the walk itself only ever moves forward. */
 
@@ -71,7 +71,7 @@ SSV_TFUNC int ssv_cell_bit(int c, int b, float o, float inv, float t) {
    be past the voxel hit (the beam pass keeps a margin of two voxels); where its rounding
    puts the start inside that voxel, whose entry face the walk did not see, the walk
    starts again from the grid entry. */
-SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tstart) {
+SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SSV_INOUT(SsvWalk) w) {
   SsvHit h;
   h.hit = 0u;
   h.x = 0u;
@@ -154,22 +154,37 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
   node[0] = FMT_ROOT(buf);
   state[0] = FMT_COMPOSE(mirror, FMT_ROOT_TAG(buf));
   int depth = 0;
+  /* The last brick read: a ray takes several steps inside one brick, and a format may
+     assemble a brick from several words (2^3 leaves), so it is fetched once per node. */
+  uint leaf_node = 0xFFFFFFFFu;
+  uint leaf_lo = 0u;
+  uint leaf_hi = 0u;
+  if (w.mirror == mirror) {
+    depth = w.depth;
+    for (int k = 1; k <= depth; ++k) {
+      node[k] = w.node[k];
+      state[k] = w.state[k];
+    }
+    h.x = w.x;
+    h.y = w.y;
+    h.z = w.z;
+    leaf_node = w.leaf_node;
+    leaf_lo = w.leaf_lo;
+    leaf_hi = w.leaf_hi;
+  }
   uint bound = 64u + 4u * (levels + 1u) * 3u * uint(n);
   /* The axes that cross planes at all (finite inv): only their cells move. */
   uint moving = (inv[0] < SSV_INF ? 1u : 0u) | (inv[1] < SSV_INF ? 2u : 0u) | (inv[2] < SSV_INF ? 4u : 0u);
   /* Cells known only above bit `unknown` on the axes of `pending` (see the exit step). */
   uint pending = 0u;
   int unknown = 0;
-  /* The last brick read: a ray takes several steps inside one brick, and a format may
-     assemble a brick from several words (2^3 leaves), so it is fetched once per node. */
-  uint leaf_node = 0xFFFFFFFFu;
-  uint leaf_lo = 0u;
-  uint leaf_hi = 0u;
+  /* Every exit below leaves h.x, h.y, h.z the cell (walk frame) that the stack to `depth`
+     holds, which the next walk starts from. */
   while (true) {
     h.iterations += 1u;
     if (h.iterations > bound) {
       h.bound_reached = 1u;
-      return h;
+      break;
     }
     /* Pop to the deepest stacked node that still contains the cell, in one step: the
        node at depth k holds the cells that agree with the previous one above bit
@@ -232,13 +247,11 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
           h.x = uint(cell[0]);
           h.y = uint(cell[1]);
           h.z = uint(cell[2]);
-          if ((mirror & 1u) != 0u) h.x = uint(n - 1) - h.x;
-          if ((mirror & 2u) != 0u) h.y = uint(n - 1) - h.y;
-          if ((mirror & 4u) != 0u) h.z = uint(n - 1) - h.z;
-          return h;
+          size = 1;
+        } else {
+          uint byte = ((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu;
+          size = byte == 0u ? 2 : 1;
         }
-        uint byte = ((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu;
-        size = byte == 0u ? 2 : 1;
       } else {
         uint a = uint((cell[0] >> b) & 1) | (uint((cell[1] >> b) & 1) << 1u) | (uint((cell[2] >> b) & 1) << 2u);
         uint slot = FMT_SLOT(state[depth], a);
@@ -253,6 +266,7 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
         }
       }
     }
+    if (h.hit != 0u) break;
     if (restart) {
       pending = 0u;
       unknown = 0;
@@ -272,21 +286,61 @@ SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tsta
       q[a] = (cell[a] & ~(size - 1)) + size;
       texit = min(texit, ssv_tplane(float(q[a]), o[a], inv[a]));
     }
-    if (!(texit <= tlimit) || isinf(texit)) return h;
+    if (!(texit <= tlimit) || isinf(texit)) break;
     pending = 0u;
+    bool left = false;
     for (int a = 0; a < 3; ++a) {
       if (ssv_tplane(float(q[a]), o[a], inv[a]) == texit) {
         cell[a] = q[a];
-        if (cell[a] >= n) return h;
+        if (cell[a] >= n) left = true;
       } else {
         pending |= 1u << uint(a);
       }
     }
+    if (left) break;
     pending &= moving;
     unknown = findMSB(uint(size));
     t = texit;
   }
+  w.mirror = mirror;
+  w.depth = depth;
+  for (int k = 0; k <= depth; ++k) {
+    w.node[k] = node[k];
+    w.state[k] = state[k];
+  }
+  w.x = h.x;
+  w.y = h.y;
+  w.z = h.z;
+  w.leaf_node = leaf_node;
+  w.leaf_lo = leaf_lo;
+  w.leaf_hi = leaf_hi;
+  if (h.hit != 0u) {
+    if ((mirror & 1u) != 0u) h.x = uint(n - 1) - h.x;
+    if ((mirror & 2u) != 0u) h.y = uint(n - 1) - h.y;
+    if ((mirror & 4u) != 0u) h.z = uint(n - 1) - h.z;
+  }
   return h;
+}
+
+/* Nothing handed over: the next walk starts from the root. */
+SSV_TFUNC SsvWalk ssv_walk_cold() {
+  SsvWalk w;
+  w.node[0] = 0u;
+  w.state[0] = 0u;
+  w.x = 0u;
+  w.y = 0u;
+  w.z = 0u;
+  w.depth = 0;
+  w.mirror = 8u;
+  w.leaf_node = 0xFFFFFFFFu;
+  w.leaf_lo = 0u;
+  w.leaf_hi = 0u;
+  return w;
+}
+
+SSV_TFUNC SsvHit ssv_trace_from(SSV_BUF buf, uint levels, SsvRay ray, float tstart) {
+  SsvWalk w = ssv_walk_cold();
+  return ssv_walk(buf, levels, ray, tstart, w);
 }
 
 SSV_TFUNC SsvHit ssv_trace(SSV_BUF buf, uint levels, SsvRay ray) { return ssv_trace_from(buf, levels, ray, 0.0); }

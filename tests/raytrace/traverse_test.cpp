@@ -220,5 +220,50 @@ TEST(Traverse, MatchesFlatDdaAtDeepLevels) {
   }
 }
 
+// The C++ tracer hands each walk the stack the previous ray's walk left (SsvWalk): every
+// field of every hit, iterations included, must be the cold walk's, for random rays (any
+// previous stack, mirror changes, misses, inside starts), late starts, and a coherent fan
+// of rays from one eye, where most of the path is shared.
+TEST(Traverse, HandedOverStackGivesTheColdWalk) {
+  for (GridKind k : {GridKind::kSphereShell, GridKind::kRepeatedMirrored, GridKind::kRandomSparse})
+    for (int levels : {3, 6, 8}) {
+      const auto codes = test::make_grid(k, levels, 5 + levels);
+      std::vector<SsvRay> rays = stress_rays(levels, codes, 31 + levels, 600);
+      const float n = float(1 << levels);
+      for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x)
+          rays.push_back(ray_of(-0.3f * n, 0.37f * n, 1.6f * n, 1.0f + 0.8f * (x / 32.0f), 0.4f * (y / 32.0f - 0.5f), -1.0f));
+      std::unordered_set<uint64_t> vox(codes.begin(), codes.end());
+      std::vector<float> starts;
+      for (size_t i = 0; i < rays.size(); ++i) {
+        const SsvHit r = reference(vox, levels, rays[i]);
+        starts.push_back(i % 2 && r.hit ? r.t * 0.75f : 0.0f);
+      }
+      int deep = 0;
+      for (const Structure& s : traced_structures(codes, levels, test::traversable_formats())) {
+        for (bool late : {false, true}) {
+          const std::span<const float> ts = late ? std::span<const float>(starts) : std::span<const float>();
+          const auto warm = trace_rays(s, rays, 1, ts);
+          for (size_t i = 0; i < rays.size(); ++i) {
+            const auto cold = trace_rays(s, std::span<const SsvRay>(&rays[i], 1), 1, late ? ts.subspan(i, 1) : ts);
+            const SsvHit& a = warm[i];
+            const SsvHit& b = cold[0];
+            ASSERT_EQ(a.hit, b.hit) << format_name(s.info().format) << " L" << levels << " ray " << i;
+            ASSERT_EQ(a.iterations, b.iterations) << format_name(s.info().format) << " L" << levels << " ray " << i;
+            ASSERT_EQ(a.bound_reached, b.bound_reached);
+            if (!b.hit) continue;
+            ASSERT_EQ(a.x, b.x);
+            ASSERT_EQ(a.y, b.y);
+            ASSERT_EQ(a.z, b.z);
+            ASSERT_EQ(a.t, b.t);
+            ASSERT_EQ(a.axis, b.axis);
+            deep += int(b.iterations > 2);
+          }
+        }
+      }
+      EXPECT_GT(deep, 100) << "L" << levels << ": too few walks of more than two steps";
+    }
+}
+
 }  // namespace
 }  // namespace ssv
