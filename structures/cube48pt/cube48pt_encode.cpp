@@ -33,47 +33,42 @@ uint64_t brick_of(const Dag& dag, uint32_t id) {
 }
 
 // A level's distinct (child, transform) pairs: keys sorted (child << 6 | transform), and
-// each one's table position when they are ranked most referenced first, ties by key.
-// by_child[c] .. by_child[c + 1]: child c's keys (at most 48), so a pointer's rank is found
-// without a search over the level.
+// each one's table position when they are ranked most referenced first, ties by key; and
+// each pointer's position, in the order the pointers were given (the encoder's order of
+// its parents' slots), so the encoder reads it in turn instead of looking each one up.
 struct Pairs {
-  std::vector<uint64_t> key, count;  // by key
-  std::vector<uint64_t> rank;        // by key: position in the ranking
-  std::vector<uint64_t> ranked;      // counts in ranking order
-  std::vector<uint32_t> by_child;
-  uint64_t rank_of(uint64_t k) const {
-    const uint64_t c = k >> 6;
-    for (uint32_t i = by_child[c]; i < by_child[c + 1]; ++i)
-      if (key[i] == k) return rank[i];
-    throw Error("cube48pt: a pointer missing from its level's pairs");
-  }
+  std::vector<uint64_t> key, count;    // by key
+  std::vector<uint64_t> rank;          // by key: position in the ranking
+  std::vector<uint64_t> ranked;        // counts in ranking order
+  std::vector<uint32_t> pointer_rank;  // by pointer: its pair's position in the ranking
 };
 
 // keys: the level's pointers (child << 6 | transform) to children 0 .. children - 1.
 // Sorted by a counting sort on the child (a level has millions of pointers), then each
-// child's few transforms by value: the same order as sorting the keys.
+// child's transforms by value: the same order as sorting the keys.
 Pairs pairs_of(const std::vector<uint64_t>& keys, size_t children) {
+  if (keys.size() >= uint64_t(1) << 32) throw LimitError("cube48pt: over 2^32 pointers in a level");
   std::vector<uint32_t> start(children + 1, 0);
   for (uint64_t k : keys) ++start[size_t(k >> 6) + 1];
   for (size_t c = 0; c < children; ++c) start[c + 1] += start[c];
-  std::vector<uint8_t> tags(keys.size());
+  std::vector<uint64_t> by_child(keys.size());  // transform << 32 | pointer index
   {
     std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for (uint64_t k : keys) tags[fill[size_t(k >> 6)]++] = uint8_t(k & 63);
+    for (size_t j = 0; j < keys.size(); ++j) by_child[fill[size_t(keys[j] >> 6)]++] = (keys[j] & 63) << 32 | j;
   }
   Pairs p;
-  p.by_child.assign(children + 1, 0);
+  std::vector<uint32_t> pair_of(keys.size());
   for (size_t c = 0; c < children; ++c) {
-    const auto b = tags.begin() + start[c], e = tags.begin() + start[c + 1];
+    const auto b = by_child.begin() + start[c], e = by_child.begin() + start[c + 1];
     if (e - b > 1) std::sort(b, e);
     for (auto i = b; i != e;) {
       auto j = i;
-      while (j != e && *j == *i) ++j;
-      p.key.push_back(uint64_t(c) << 6 | *i);
+      const uint64_t t = *i >> 32;
+      for (; j != e && *j >> 32 == t; ++j) pair_of[*j & 0xFFFFFFFFu] = uint32_t(p.key.size());
+      p.key.push_back(uint64_t(c) << 6 | t);
       p.count.push_back(uint64_t(j - i));
       i = j;
     }
-    p.by_child[c + 1] = uint32_t(p.key.size());
   }
   std::vector<uint64_t> order(p.key.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -83,6 +78,8 @@ Pairs pairs_of(const std::vector<uint64_t>& keys, size_t children) {
     p.rank[order[r]] = r;
     p.ranked.push_back(p.count[order[r]]);
   }
+  p.pointer_rank = std::move(pair_of);
+  for (uint32_t& r : p.pointer_rank) r = uint32_t(p.rank[r]);
   return p;
 }
 
@@ -267,12 +264,14 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
     }
     size[size_t(l)].resize(lv.size());
     uint64_t total = 0;
+    // The pointers outside runs, in slot order, are the ones pairs_of was given.
+    const uint32_t* rank = pairs[size_t(l)].pointer_rank.data();
     for (uint32_t id = 0; id < lv.size(); ++id) {
       const unsigned k = unsigned(std::popcount(unsigned(lv.mask[id])));
       uint64_t bits = 8 + 2 * k;
       for (unsigned i = 0; i < k; ++i) {
         const uint32_t e = lv.first[id] + i;
-        if (!in_run(l, lv.child[e])) bits += field_bits(c, class_of(c, pairs[size_t(l)].rank_of(uint64_t(lv.child[e]) << 6 | lv.tag[e])));
+        if (!in_run(l, lv.child[e])) bits += field_bits(c, class_of(c, *rank++));
       }
       for_each_run_child(l, id, [&](unsigned, bool first, uint64_t delta) {
         bits += first ? o : delta < uint64_t(1) << c.delta_bits ? c.delta_bits : 6 + o;
@@ -280,6 +279,8 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
       size[size_t(l)][id] = bits;
       total += bits;
     }
+    if (rank != pairs[size_t(l)].pointer_rank.data() + pairs[size_t(l)].pointer_rank.size())
+      throw Error("cube48pt: level " + std::to_string(l) + "'s pointers are not its pairs' pointers");
     node_bits[size_t(l)] = total;
     units[size_t(l)] = total;
   }
@@ -364,6 +365,7 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
     const LevelCode& c = code[size_t(l)];
     const Pairs& pr = pairs[size_t(l)];
     const unsigned D = 6 + c.offset_bits;
+    const uint32_t* rank = pr.pointer_rank.data();
     for (uint32_t id = 0; id < lv.size(); ++id) {
       uint64_t p = d0[size_t(l)] + pos[size_t(l)][id];
       const unsigned k = unsigned(std::popcount(unsigned(lv.mask[id])));
@@ -394,7 +396,7 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
           put_bits(words, p + 8 + 2 * i, 2, cl);
           continue;
         }
-        r = pr.rank_of(uint64_t(child) << 6 | lv.tag[e]);
+        r = *rank++;
         cl = class_of(c, r);
         put_bits(words, p + 8 + 2 * i, 2, cl);
         if (cl == CUBE48PT_DIRECT) {
@@ -407,6 +409,8 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
       }
       if (field - p != size[size_t(l)][id]) throw Error("cube48pt: node size mismatch at level " + std::to_string(l));
     }
+    if (rank != pr.pointer_rank.data() + pr.pointer_rank.size())
+      throw Error("cube48pt: level " + std::to_string(l) + "'s pointers are not its pairs' pointers");
     for (size_t i = 0; i < pr.key.size(); ++i) {
       if (pr.rank[i] >= c.entries) continue;
       const uint64_t q = d1[size_t(l)] + pr.rank[i] * D;
