@@ -61,6 +61,9 @@ class IdTable {
     if (++count_ * 4 > slots_.size() * 3) grow(uint64_t(id) + 1, hash_of);
   }
 
+  // Asks the cache for the home slot of `hash`, for a find() soon after.
+  void prefetch(uint64_t hash) const { __builtin_prefetch(&slots_[uint32_t(hash >> 32) & (slots_.size() - 1)]); }
+
   size_t size() const { return count_; }
   uint64_t bytes() const { return slots_.capacity() * sizeof(uint64_t); }
 

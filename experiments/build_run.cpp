@@ -163,7 +163,7 @@ nlohmann::json run_build_each(const BuildConfig& cfg, const std::function<void(S
   memory.push_back(memory_mark("reduce_finish"));
 
   t = Clock::now();
-  EncodeInput in{grid, red.svo.voxels};
+  EncodeInput in{grid, red.svo.voxels, cfg.threads};
   nlohmann::json st = nlohmann::json::object();
   double t_out = 0;
   encode_each_consuming(red, in, cfg.request, [&](size_t, Structure&& s) {

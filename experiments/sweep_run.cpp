@@ -322,7 +322,7 @@ void build_group(Scene& sc, const std::string& spec, int levels, RootPlacement p
         one.encode.leaf = r.leaf;
         const auto te = Clock::now();
         const double ce = cpu_seconds();
-        const auto st = encode_all(result, EncodeInput{grid, result.svo.voxels}, one);
+        const auto st = encode_all(result, EncodeInput{grid, result.svo.voxels, threads}, one);
         store(st[0], name, since(te), cpu_seconds() - ce);
       }
       if (first && &p == &passes.front() && write_vox_cache && !written.count("svo")) {
@@ -331,7 +331,7 @@ void build_group(Scene& sc, const std::string& spec, int levels, RootPlacement p
         v.formats = {Format::kSvo};
         const auto te = Clock::now();
         const double ce = cpu_seconds();
-        const auto st = encode_all(result, EncodeInput{grid, result.svo.voxels}, v);
+        const auto st = encode_all(result, EncodeInput{grid, result.svo.voxels, threads}, v);
         store(st[0], "svo", since(te), cpu_seconds() - ce);
       }
     }

@@ -12,6 +12,8 @@ namespace ssv {
 struct EncodeInput {
   GridSpec grid;
   uint64_t voxels = 0;
+  // Threads an encoder may use; its bytes are the same for any count.
+  int threads = 1;
 };
 
 // The closing step of every encoder: `info` as the encoder fills it (format, levels, the

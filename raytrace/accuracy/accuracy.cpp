@@ -192,7 +192,7 @@ AccuracyLevel run_accuracy_level(const TriangleSoup& soup, int levels, Format fo
   Reducer reducer(reduce_options_for(sreq, levels));
   voxelize(soup, grid, std::max(1, build_threads), [&](std::span<const Brick> b) { reducer.consume(b); });
   const Reducer::Result red = reducer.finish();
-  std::vector<Structure> structures = encode_all(red, EncodeInput{grid, red.svo.voxels}, sreq);
+  std::vector<Structure> structures = encode_all(red, EncodeInput{grid, red.svo.voxels, std::max(1, build_threads)}, sreq);
   out.voxelize_encode_seconds = seconds_since(t);
   const Structure& s = structures.at(0);
   out.structure = s.info();

@@ -27,6 +27,8 @@ struct Dag {
   std::vector<uint64_t> nodes_per_level() const;
 };
 
-Dag reduce(const PlainDag& plain);
+// With threads >= 2, each level's canonical forms are found on a second thread ahead of
+// the table that merges them; the graph is the same for any thread count.
+Dag reduce(const PlainDag& plain, int threads = 1);
 
 }  // namespace ssv::cube48

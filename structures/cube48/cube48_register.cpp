@@ -22,7 +22,7 @@ struct Cube48Format {
 };
 
 Structure encode(const Reducer::Result& r, const EncodeInput& in, const EncodeOptions&) {
-  return cube48::encode(cube48::reduce(plain_graph(r)), in);
+  return cube48::encode(cube48::reduce(plain_graph(r), in.threads), in);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <future>
 #include <string>
 #include <vector>
 
@@ -70,13 +71,19 @@ Pairs pairs_of(const std::vector<uint64_t>& keys, size_t children) {
       i = j;
     }
   }
-  std::vector<uint64_t> order(p.key.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](uint64_t a, uint64_t b) { return p.count[a] != p.count[b] ? p.count[a] > p.count[b] : a < b; });
-  p.rank.resize(order.size());
-  for (size_t r = 0; r < order.size(); ++r) {
-    p.rank[order[r]] = r;
-    p.ranked.push_back(p.count[order[r]]);
+  // Ranked by a counting sort on the count, most referenced first, ties by key: a pair's
+  // rank is the number of pairs with a larger count plus those before it with its count.
+  uint64_t most = 0;
+  for (uint64_t c : p.count) most = std::max(most, c);
+  std::vector<uint32_t> at(size_t(most) + 2, 0);  // at[most - c + 1]: pairs with count c
+  for (uint64_t c : p.count) ++at[size_t(most - c) + 1];
+  for (size_t i = 1; i < at.size(); ++i) at[i] += at[i - 1];
+  p.rank.resize(p.key.size());
+  p.ranked.resize(p.key.size());
+  for (size_t i = 0; i < p.key.size(); ++i) {
+    const uint32_t r = at[size_t(most - p.count[i])]++;
+    p.rank[i] = r;
+    p.ranked[r] = p.count[i];
   }
   p.pointer_rank = std::move(pair_of);
   for (uint32_t& r : p.pointer_rank) r = uint32_t(p.rank[r]);
@@ -242,19 +249,23 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
       all.push_back(uint64_t(lv.child[e]) << 6 | lv.tag[e]);
       if (!owned[size_t(l) + 1][lv.child[e]]) keys.push_back(all.back());
     }
+    const size_t children = dag.levels[size_t(l) + 1].size();
+    // The three-class code's pairs (every pointer) on a second thread, beside the runs'.
+    std::future<Pairs> all_pairs;
+    if (coded && in.threads >= 2) all_pairs = std::async(std::launch::async, [&all, children] { return pairs_of(all, children); });
     for (uint32_t id = 0; id < lv.size(); ++id)
       for_each_run_child(l, id, [&](unsigned, bool first, uint64_t delta) {
         if (first) run_bits += 2 + o;
         else deltas.push_back(delta);
       });
-    pairs[size_t(l)] = pairs_of(keys, dag.levels[size_t(l) + 1].size());
+    pairs[size_t(l)] = pairs_of(keys, children);
     LevelCode& c = code[size_t(l)];
     c = choose_code(pairs[size_t(l)].ranked, lv.size(), o, 2, coded);
     c.delta_bits = choose_delta_bits(deltas, o);
     for (uint64_t d : deltas) run_bits += 2 + (d < uint64_t(1) << c.delta_bits ? c.delta_bits : 6 + o);
     c.bits += run_bits;
     if (coded) {
-      Pairs p3 = pairs_of(all, dag.levels[size_t(l) + 1].size());
+      Pairs p3 = all_pairs.valid() ? all_pairs.get() : pairs_of(all, children);
       const LevelCode t3 = choose_code(p3.ranked, lv.size(), o, 3, coded);
       if (t3.bits < c.bits) {
         c = t3;

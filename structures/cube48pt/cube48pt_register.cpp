@@ -23,7 +23,7 @@ struct Cube48ptFormat {
 };
 
 Structure encode(const Reducer::Result& r, const EncodeInput& in, const EncodeOptions&) {
-  return cube48pt::encode(cube48::reduce(plain_graph(r)), in);
+  return cube48pt::encode(cube48::reduce(plain_graph(r), in.threads), in);
 }
 
 }  // namespace

@@ -91,6 +91,42 @@ TEST(Cube48pt, DecodesToExactlyItsVoxelsWithCube48sNodes) {
   EXPECT_GT(third, 0);
 }
 
+// Two threads (the reduction's canonical forms found ahead of its table, the three-class
+// code's pairs beside the runs') give the graph and the bytes of one, on grids whose
+// levels span many of the reduction's chunks.
+TEST(Cube48pt, SameGraphAndBytesWithTwoThreads) {
+  StructureRequest req;
+  req.formats = {cube48pt::kFormat, cube48::kFormat};
+  for (uint64_t seed : {3, 4}) {
+    // One voxel in 16 set at random: 8^3 blocks all distinct, 4^3 bricks often alike.
+    test::SplitMix rng{seed};
+    std::vector<uint64_t> codes;
+    for (uint32_t i = 0; i < (1u << 24) / 16; ++i) codes.push_back(morton_encode(rng.below(256), rng.below(256), rng.below(256)));
+    const test::Reduced x = test::reduce_codes(codes, 8, req);
+    const cube48::Dag one = cube48::reduce(plain_graph(x.r), 1), two = cube48::reduce(plain_graph(x.r), 2);
+    uint64_t widest = 0;
+    for (uint64_t n : one.nodes_per_level()) widest = std::max(widest, n);
+    EXPECT_GT(widest, 20000u) << "the grid should span several chunks of a level";
+    ASSERT_EQ(one.levels.size(), two.levels.size());
+    EXPECT_EQ(one.root, two.root);
+    EXPECT_EQ(one.root_tag, two.root_tag);
+    for (size_t l = 0; l < one.levels.size(); ++l) {
+      EXPECT_EQ(one.levels[l].mask, two.levels[l].mask) << l;
+      EXPECT_EQ(one.levels[l].first, two.levels[l].first) << l;
+      EXPECT_EQ(one.levels[l].child, two.levels[l].child) << l;
+      EXPECT_EQ(one.levels[l].tag, two.levels[l].tag) << l;
+      EXPECT_EQ(one.levels[l].stabiliser, two.levels[l].stabiliser) << l;
+    }
+    EncodeInput in2 = x.in;
+    in2.threads = 2;
+    const auto a = encode_all(x.r, x.in, req), b = encode_all(x.r, in2, req);
+    for (size_t i = 0; i < a.size(); ++i) {
+      const auto wa = a[i].words(), wb = b[i].words();
+      EXPECT_TRUE(std::equal(wa.begin(), wa.end(), wb.begin(), wb.end())) << i;
+    }
+  }
+}
+
 // The encoder's code against every (w0 <= w1 [<= w2], entries) choice priced from the
 // definition: 8 bits per node and 2 per pointer, w_c per indexed pointer, 6 + o per
 // direct pointer and per table entry.
