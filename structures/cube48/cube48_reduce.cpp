@@ -89,6 +89,15 @@ Dag reduce(const PlainDag& plain, int threads) {
     IdTable ids;
     std::vector<Ref> here(pl.size());
     const bool leaf = l == L - 1;
+    // At most the plain level's nodes and pointers: reserved, so the level never moves as
+    // it grows (the capacity it does not fill is never touched).
+    lv.mask.reserve(pl.size());
+    lv.first.reserve(pl.size());
+    lv.stabiliser.reserve(pl.size());
+    if (!leaf) {
+      lv.child.reserve(pl.words.size() - pl.size());
+      lv.tag.reserve(pl.words.size() - pl.size());
+    }
     const std::vector<uint64_t>* kid_stabs = leaf ? nullptr : &out.levels[size_t(l) + 1].stabiliser;
     auto canon = [&](uint32_t n, Canon& c) {
       const uint8_t m = pl.mask(n);

@@ -58,6 +58,8 @@ Pairs pairs_of(const std::vector<uint64_t>& keys, size_t children) {
     for (size_t j = 0; j < keys.size(); ++j) by_child[fill[size_t(keys[j] >> 6)]++] = (keys[j] & 63) << 32 | j;
   }
   Pairs p;
+  p.key.reserve(keys.size());
+  p.count.reserve(keys.size());
   std::vector<uint32_t> pair_of(keys.size());
   for (size_t c = 0; c < children; ++c) {
     const auto b = by_child.begin() + start[c], e = by_child.begin() + start[c + 1];
@@ -197,16 +199,18 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
         uint32_t child;
         uint8_t tag;
       };
-      std::vector<Kid> kids;
+      Kid kids[8];
+      unsigned nk = 0;
       uint32_t k = cl.first[c];
       for (unsigned slot = 0; slot < 8; ++slot) {
         if (!(cl.mask[c] >> slot & 1u)) continue;
         const uint32_t g = cl.child[k];
-        kids.push_back({cube48::apply_slot(t, slot), g, uint8_t(cube48::reduce(cube48::compose(t, cl.tag[k]), gl.stabiliser[g]))});
+        kids[nk++] = {cube48::apply_slot(t, slot), g, uint8_t(cube48::reduce(cube48::compose(t, cl.tag[k]), gl.stabiliser[g]))};
         ++k;
       }
-      std::sort(kids.begin(), kids.end(), [](const Kid& a, const Kid& b) { return a.slot < b.slot; });
-      for (size_t i = 0; i < kids.size(); ++i) {
+      for (unsigned i = 1; i < nk; ++i)  // by slot; at most 8
+        for (unsigned j = i; j > 0 && kids[j].slot < kids[j - 1].slot; --j) std::swap(kids[j], kids[j - 1]);
+      for (size_t i = 0; i < nk; ++i) {
         cl.child[cl.first[c] + i] = kids[i].child;
         cl.tag[cl.first[c] + i] = kids[i].tag;
       }
@@ -244,6 +248,8 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
     if (o > 32) throw LimitError("cube48pt: level " + std::to_string(l + 1) + " is over 2^32 bits");
     // Runs with two table classes, or three table classes and no runs: the smaller.
     std::vector<uint64_t> keys, all, deltas;
+    keys.reserve(lv.child.size());
+    all.reserve(lv.child.size());
     uint64_t run_bits = 0;
     for (uint32_t e = 0; e < lv.child.size(); ++e) {
       all.push_back(uint64_t(lv.child[e]) << 6 | lv.tag[e]);
