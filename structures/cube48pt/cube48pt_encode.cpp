@@ -49,28 +49,30 @@ struct Pairs {
 // child's transforms by value: the same order as sorting the keys.
 Pairs pairs_of(const std::vector<uint64_t>& keys, size_t children) {
   if (keys.size() >= uint64_t(1) << 32) throw LimitError("cube48pt: over 2^32 pointers in a level");
-  std::vector<uint32_t> start(children + 1, 0);
-  for (uint64_t k : keys) ++start[size_t(k >> 6) + 1];
-  for (size_t c = 0; c < children; ++c) start[c + 1] += start[c];
-  std::vector<uint64_t> by_child(keys.size());  // transform << 32 | pointer index
-  {
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for (size_t j = 0; j < keys.size(); ++j) by_child[fill[size_t(keys[j] >> 6)]++] = (keys[j] & 63) << 32 | j;
-  }
   Pairs p;
   p.key.reserve(keys.size());
   p.count.reserve(keys.size());
   std::vector<uint32_t> pair_of(keys.size());
-  for (size_t c = 0; c < children; ++c) {
-    const auto b = by_child.begin() + start[c], e = by_child.begin() + start[c + 1];
-    if (e - b > 1) std::sort(b, e);
-    for (auto i = b; i != e;) {
-      auto j = i;
-      const uint64_t t = *i >> 32;
-      for (; j != e && *j >> 32 == t; ++j) pair_of[*j & 0xFFFFFFFFu] = uint32_t(p.key.size());
-      p.key.push_back(uint64_t(c) << 6 | t);
-      p.count.push_back(uint64_t(j - i));
-      i = j;
+  {  // the sort's arrays go before the ranking's are made: a level's can be gigabytes
+    std::vector<uint32_t> start(children + 1, 0);
+    for (uint64_t k : keys) ++start[size_t(k >> 6) + 1];
+    for (size_t c = 0; c < children; ++c) start[c + 1] += start[c];
+    std::vector<uint64_t> by_child(keys.size());  // transform << 32 | pointer index
+    {
+      std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+      for (size_t j = 0; j < keys.size(); ++j) by_child[fill[size_t(keys[j] >> 6)]++] = (keys[j] & 63) << 32 | j;
+    }
+    for (size_t c = 0; c < children; ++c) {
+      const auto b = by_child.begin() + start[c], e = by_child.begin() + start[c + 1];
+      if (e - b > 1) std::sort(b, e);
+      for (auto i = b; i != e;) {
+        auto j = i;
+        const uint64_t t = *i >> 32;
+        for (; j != e && *j >> 32 == t; ++j) pair_of[*j & 0xFFFFFFFFu] = uint32_t(p.key.size());
+        p.key.push_back(uint64_t(c) << 6 | t);
+        p.count.push_back(uint64_t(j - i));
+        i = j;
+      }
     }
   }
   // Ranked by a counting sort on the count, most referenced first, ties by key: a pair's
