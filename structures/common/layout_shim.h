@@ -34,7 +34,10 @@ struct ssv_buf_t {
   const uint32_t* words;
 };
 #define SSV_BUF ssv_buf_t
-#define SSV_FUNC inline
+/* Always inlined: the tracer calls a format's child fetch at every descent, and a call
+   (its tag returned through memory, the node's header read again) cost cube48pt's walk
+   a quarter of its time when the compiler judged the function too large to inline. */
+#define SSV_FUNC inline __attribute__((always_inline))
 #define SSV_OUT(T) T&
 #define ssv_popcount(x) ssv_uint(__builtin_popcount(x))
 SSV_FUNC ssv_uint ssv_read32(SSV_BUF buf, ssv_uint i) { return buf.words[i]; }
