@@ -26,37 +26,43 @@ void run_ahead(size_t chunks, int threads, std::span<Slot> slots, Produce&& prod
   std::atomic<size_t> made{0}, used{0};  // chunks produced, consumed
   std::atomic<bool> stop{false};
   std::exception_ptr err;
+  // Waits while blocked(count) holds and neither side has stopped.
+  auto wait_on = [&](std::atomic<size_t>& count, auto&& blocked) {
+    for (size_t v = count.load(std::memory_order_acquire); blocked(v) && !stop.load(); v = count.load(std::memory_order_acquire))
+      count.wait(v);
+  };
+  auto post = [](std::atomic<size_t>& count, size_t v) {
+    count.store(v, std::memory_order_release);
+    count.notify_one();
+  };
+  // Stops both sides; the other side's wait on `count` wakes, as the count changes.
+  auto halt = [&](std::atomic<size_t>& count) {
+    stop.store(true);
+    count.fetch_add(1);
+    count.notify_one();
+  };
   std::thread producer([&] {
     try {
       for (size_t k = 0; k < chunks; ++k) {
-        for (size_t u = used.load(std::memory_order_acquire); u + depth <= k && !stop.load();
-             u = used.load(std::memory_order_acquire))
-          used.wait(u);
+        wait_on(used, [&](size_t u) { return u + depth <= k; });
         if (stop.load()) return;
         produce(k, slots[k % depth]);
-        made.store(k + 1, std::memory_order_release);
-        made.notify_one();
+        post(made, k + 1);
       }
     } catch (...) {
       err = std::current_exception();
-      stop.store(true);
-      made.fetch_add(1);  // wakes the consumer, which sees `stop`
-      made.notify_one();
+      halt(made);
     }
   });
   try {
     for (size_t k = 0; k < chunks; ++k) {
-      for (size_t m = made.load(std::memory_order_acquire); m <= k && !stop.load(); m = made.load(std::memory_order_acquire))
-        made.wait(m);
+      wait_on(made, [&](size_t m) { return m <= k; });
       if (stop.load()) break;
       consume(k, slots[k % depth]);
-      used.store(k + 1, std::memory_order_release);
-      used.notify_one();
+      post(used, k + 1);
     }
   } catch (...) {
-    stop.store(true);
-    used.fetch_add(1);
-    used.notify_one();
+    halt(used);
     producer.join();
     throw;
   }

@@ -82,7 +82,7 @@ Dag reduce(const PlainDag& plain, int threads) {
   out.levels.resize(size_t(L));
   std::vector<Ref> below;  // plain node of the level below -> its canonical node
   static const MaskTables masks;
-  std::vector<std::vector<Canon>> slots(4, std::vector<Canon>(kChunk));
+  std::vector<std::vector<Canon>> slots(threads >= 2 ? 4 : 1, std::vector<Canon>(kChunk));  // run_ahead.h: one is enough alone
   for (int l = L - 1; l >= 0; --l) {
     const DagLevel& pl = plain.level(l);
     Level& lv = out.levels[size_t(l)];

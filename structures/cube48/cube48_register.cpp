@@ -2,6 +2,7 @@
 // its layout's transform interface (cube48_compose, cube48_slot).
 #include "raytrace/cpu/traversal.h"
 #include "structures/dag_cursor.h"
+#include "structures/format_traits.h"
 #include "structures/cube48/cube48_encode.h"
 #include "structures/cube48/cube48_layout.h"
 #include "structures/registry.h"
@@ -9,17 +10,8 @@
 namespace ssv {
 namespace {
 
-struct Cube48Format {
-  static SSV_FUNC ssv_uint root(ssv_buf_t b) { return cube48_root(b); }
-  static SSV_FUNC ssv_uint root_tag(ssv_buf_t b) { return cube48_root_tag(b); }
-  static SSV_FUNC ssv_uint child_mask(ssv_buf_t b, ssv_uint l, ssv_uint n) { return cube48_child_mask(b, l, n); }
-  static SSV_FUNC ssv_uint has_child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s) { return cube48_has_child(b, l, n, s); }
-  static SSV_FUNC ssv_uint child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s, ssv_uint& t) { return cube48_child(b, l, n, s, t); }
-  static SSV_FUNC void leaf(ssv_buf_t b, ssv_uint n, ssv_uint& lo, ssv_uint& hi) { cube48_leaf(b, n, lo, hi); }
-  static SSV_FUNC ssv_uint compose(ssv_uint state, ssv_uint tag) { return cube48_compose(state, tag); }
-  static SSV_FUNC ssv_uint slot(ssv_uint state, ssv_uint a) { return cube48_slot(state, a); }
-  static SSV_FUNC uint64_t transform_brick(ssv_uint state, uint64_t bits) { return cube48::transform_brick(state, bits); }
-};
+SSV_FORMAT_TRAITS(Cube48Layout, cube48)
+struct Cube48Format : Cube48Layout, cube48::TraceTransforms {};
 
 Structure encode(const Reducer::Result& r, const EncodeInput& in, const EncodeOptions&) {
   return cube48::encode(cube48::reduce(plain_graph(r), in.threads), in);

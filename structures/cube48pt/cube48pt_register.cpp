@@ -2,6 +2,7 @@
 // frequency; traced by the generic traversal through cube48's transform interface.
 #include "raytrace/cpu/traversal.h"
 #include "structures/dag_cursor.h"
+#include "structures/format_traits.h"
 #include "structures/cube48/cube48_encode.h"
 #include "structures/cube48pt/cube48pt_encode.h"
 #include "structures/cube48pt/cube48pt_layout.h"
@@ -10,17 +11,8 @@
 namespace ssv {
 namespace {
 
-struct Cube48ptFormat {
-  static SSV_FUNC ssv_uint root(ssv_buf_t b) { return cube48pt_root(b); }
-  static SSV_FUNC ssv_uint root_tag(ssv_buf_t b) { return cube48pt_root_tag(b); }
-  static SSV_FUNC ssv_uint child_mask(ssv_buf_t b, ssv_uint l, ssv_uint n) { return cube48pt_child_mask(b, l, n); }
-  static SSV_FUNC ssv_uint has_child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s) { return cube48pt_has_child(b, l, n, s); }
-  static SSV_FUNC ssv_uint child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s, ssv_uint& t) { return cube48pt_child(b, l, n, s, t); }
-  static SSV_FUNC void leaf(ssv_buf_t b, ssv_uint n, ssv_uint& lo, ssv_uint& hi) { cube48pt_leaf(b, n, lo, hi); }
-  static SSV_FUNC ssv_uint compose(ssv_uint state, ssv_uint tag) { return cube48pt_compose(state, tag); }
-  static SSV_FUNC ssv_uint slot(ssv_uint state, ssv_uint a) { return cube48pt_slot(state, a); }
-  static SSV_FUNC uint64_t transform_brick(ssv_uint state, uint64_t bits) { return cube48::transform_brick(state, bits); }
-};
+SSV_FORMAT_TRAITS(Cube48ptLayout, cube48pt)
+struct Cube48ptFormat : Cube48ptLayout, cube48::TraceTransforms {};
 
 Structure encode(const Reducer::Result& r, const EncodeInput& in, const EncodeOptions&) {
   return cube48pt::encode(cube48::reduce(plain_graph(r), in.threads), in);
