@@ -144,7 +144,7 @@ AccuracyResult measure_accuracy(const Structure& s, const EmbreeScene& mesh, dou
   std::vector<SsvHit> hits(rays.size());  // kept across frames, as mesh_t is for Embree
   std::vector<float> mesh_t(rays.size());
   BeamGrid beam;
-  std::vector<SsvRay> tile_rays;
+  BeamRays tile_rays;
   if (req.beam) {
     beam = beam_grid(s);
     tile_rays = beam_rays(req.view, s.info().grid, req.width, req.height, beam.side);
@@ -153,7 +153,7 @@ AccuracyResult measure_accuracy(const Structure& s, const EmbreeScene& mesh, dou
   for (int f = 0; f < std::max(1, req.frames); ++f) {
     auto t = Clock::now();
     if (req.beam) {
-      pixel_starts_into(beam_starts(beam, tile_rays, threads), req.width, req.height, starts);
+      beam_pixel_starts_into(beam, tile_rays, req.width, req.height, threads, starts);
       trace_rays_into(s, rays, threads, starts, hits);
     } else {
       trace_rays_into(s, rays, threads, {}, hits);

@@ -63,18 +63,21 @@ BeamGrid beam_grid(const Structure& s) {
   BeamGrid g;
   const int levels = s.info().levels;
   g.depth = std::clamp(levels - 2, 0, BeamGrid::kMaxDepth);
+  g.first = std::min(g.depth, BeamGrid::kFirstDepth);
   g.m = 1u << g.depth;
   g.side = float(uint64_t(1) << (levels - g.depth));
-  g.marked = traced(s).trace.occupancy(s, g.depth);
+  for (int k = g.first; k <= g.depth; ++k) {
+    const std::vector<uint32_t> level = traced(s).trace.occupancy(s, k);
+    g.marked.insert(g.marked.end(), level.begin(), level.end());
+  }
   return g;
 }
 
-std::vector<float> beam_starts(const BeamGrid& g, std::span<const SsvRay> tile_rays, int threads) {
+std::vector<float> beam_starts(const BeamGrid& g, std::span<const SsvRay> tile_rays, int threads, const float* t0) {
   std::vector<float> out(tile_rays.size());
   rt::Beam::occ = g.marked.data();
-  const float inv_side = 1.0f / g.side;  // a power of two: exact
   parallel_chunks(tile_rays.size(), threads, [&](size_t i, size_t k) {
-    for (size_t j = i; j < i + k; ++j) out[j] = rt::Beam::ssv_beam(tile_rays[j], g.m, g.side, inv_side);
+    for (size_t j = i; j < i + k; ++j) out[j] = rt::Beam::ssv_beam(tile_rays[j], uint32_t(g.first), uint32_t(g.depth), g.side, t0 ? t0[j] : 0.0f);
   });
   return out;
 }

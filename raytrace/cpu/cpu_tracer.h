@@ -30,18 +30,22 @@ std::vector<SsvHit> trace_rays(const Structure& s, std::span<const SsvRay> rays,
 void trace_rays_into(const Structure& s, std::span<const SsvRay> rays, int threads, std::span<const float> tstart,
                      std::span<SsvHit> out);
 
-// The beam pass (raytrace/shaders/beam.h): the structure's coarse cells at depth
-// min(levels - 2, kMaxDepth), dilated, built once per structure; and the start time of
-// each tile from its tile ray (raytrace/render/camera.h, beam_rays).
+// The beam pass (raytrace/shaders/beam.h): the structure's coarse cells at depths
+// min(levels - 2, kFirstDepth) to min(levels - 2, kMaxDepth), each dilated, built once per
+// structure; and the start time of each tile from its tile ray (raytrace/render/camera.h,
+// beam_rays).
 struct BeamGrid {
-  static constexpr int kMaxDepth = 7;  // 128^3 cells (272 KB): faster than 64^3 or 256^3 on conference 2K
-  int depth = 0;
-  uint32_t m = 1;      // cells per axis
-  float side = 1;      // voxels per cell side
-  std::vector<uint32_t> marked;
+  static constexpr int kMaxDepth = 9;    // the finest level: 512^3 cells (17 MB)
+  static constexpr int kFirstDepth = 4;  // where the walk starts (16^3)
+  int first = 0;       // the coarsest level
+  int depth = 0;       // the finest level
+  uint32_t m = 1;      // cells per axis at the finest level
+  float side = 1;      // voxels per cell side at the finest level
+  std::vector<uint32_t> marked;  // levels first .. depth, in beam.h's layout
 };
 BeamGrid beam_grid(const Structure& s);
-std::vector<float> beam_starts(const BeamGrid& g, std::span<const SsvRay> tile_rays, int threads);
+// t0: per tile ray, a time before which its rays are known to hit nothing (0 when null).
+std::vector<float> beam_starts(const BeamGrid& g, std::span<const SsvRay> tile_rays, int threads, const float* t0 = nullptr);
 
 // A ray from world space into the structure's grid space, with its reciprocal direction.
 SsvRay make_grid_ray(const GridSpec& g, const double origin[3], const double dir[3], double tmax);

@@ -97,6 +97,8 @@ struct Beam {
   static float min(float a, float b) { return std::min(a, b); }
   static float max(float a, float b) { return std::max(a, b); }
   static float clamp(float x, float lo, float hi) { return std::min(hi, std::max(lo, x)); }
+  static int min(int a, int b) { return std::min(a, b); }
+  static int max(int a, int b) { return std::max(a, b); }
 #define SSV_TFUNC static
 #define SSV_PRECISE
 #define SSV_INF std::numeric_limits<float>::infinity()

@@ -212,19 +212,20 @@ std::vector<SsvRay> primary_rays(const View& v, const GridSpec& g, int width, in
   return rays;
 }
 
-BeamTiles beam_tiles(int width, int height) {
-  return {(width + kBeamTile - 1) / kBeamTile, (height + kBeamTile - 1) / kBeamTile};
+BeamTiles beam_tiles(int width, int height, int tile) {
+  return {(width + tile - 1) / tile, (height + tile - 1) / tile};
 }
 
-std::vector<SsvRay> beam_rays(const View& v, const GridSpec& g, int width, int height, float side) {
-  const CameraBasis c = camera_basis(v, g, width, height);
-  const BeamTiles tiles = beam_tiles(width, height);
+namespace {
+
+std::vector<SsvRay> tile_rays(const CameraBasis& c, const GridSpec& g, int width, int height, float side, int tile) {
+  const BeamTiles tiles = beam_tiles(width, height, tile);
   const double k = double(g.resolution()) / g.size;
   std::vector<SsvRay> rays(size_t(tiles.x) * size_t(tiles.y));
   for (int ty = 0; ty < tiles.y; ++ty)
     for (int tx = 0; tx < tiles.x; ++tx) {
-      const int x0 = tx * kBeamTile, x1 = std::min(width, x0 + kBeamTile) - 1;
-      const int y0 = ty * kBeamTile, y1 = std::min(height, y0 + kBeamTile) - 1;
+      const int x0 = tx * tile, x1 = std::min(width, x0 + tile) - 1;
+      const int y0 = ty * tile, y1 = std::min(height, y0 + tile) - 1;
       double dc[3];
       c.dir(0.5 * (c.sx(x0, width) + c.sx(x1, width)), 0.5 * (c.sy(y0, height) + c.sy(y1, height)), dc);
       // The tile's rays are in the rectangle of its four corner pixels' rays: the
@@ -247,19 +248,27 @@ std::vector<SsvRay> beam_rays(const View& v, const GridSpec& g, int width, int h
   return rays;
 }
 
-void pixel_starts_into(std::span<const float> tile_starts, int width, int height, std::span<float> out) {
-  const BeamTiles tiles = beam_tiles(width, height);
-  if (tile_starts.size() != size_t(tiles.x) * size_t(tiles.y)) throw UsageError("pixel_starts: one start per tile");
-  if (out.size() != size_t(width) * size_t(height)) throw UsageError("pixel_starts: one start per pixel");
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x)
-      out[size_t(y) * size_t(width) + size_t(x)] = tile_starts[size_t(y / kBeamTile) * size_t(tiles.x) + size_t(x / kBeamTile)];
+}  // namespace
+
+BeamRays beam_rays(const View& v, const GridSpec& g, int width, int height, float side) {
+  const CameraBasis c = camera_basis(v, g, width, height);
+  return {tile_rays(c, g, width, height, side, kBeamTile), tile_rays(c, g, width, height, side, kBeamSubTile)};
 }
 
-std::vector<float> pixel_starts(std::span<const float> tile_starts, int width, int height) {
-  std::vector<float> out(size_t(width) * size_t(height));
-  pixel_starts_into(tile_starts, width, height, out);
-  return out;
+void beam_pixel_starts_into(const BeamGrid& g, const BeamRays& r, int width, int height, int threads, std::span<float> out) {
+  const BeamTiles t = beam_tiles(width, height, kBeamTile), u = beam_tiles(width, height, kBeamSubTile);
+  if (r.tiles.size() != size_t(t.x) * size_t(t.y) || r.subtiles.size() != size_t(u.x) * size_t(u.y))
+    throw UsageError("beam_pixel_starts: beam rays of another image size");
+  if (out.size() != size_t(width) * size_t(height)) throw UsageError("beam_pixel_starts: one start per pixel");
+  const std::vector<float> first = beam_starts(g, r.tiles, threads);
+  constexpr int k = kBeamTile / kBeamSubTile;
+  std::vector<float> from(r.subtiles.size());
+  for (int y = 0; y < u.y; ++y)
+    for (int x = 0; x < u.x; ++x) from[size_t(y) * size_t(u.x) + size_t(x)] = first[size_t(y / k) * size_t(t.x) + size_t(x / k)];
+  const std::vector<float> second = beam_starts(g, r.subtiles, threads, from.data());
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      out[size_t(y) * size_t(width) + size_t(x)] = second[size_t(y / kBeamSubTile) * size_t(u.x) + size_t(x / kBeamSubTile)];
 }
 
 }  // namespace ssv

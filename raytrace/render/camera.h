@@ -39,19 +39,25 @@ View orbit_view(double yaw_deg, double pitch_deg, double distance);
 // One primary ray per pixel (row-major, y down), in grid space, reciprocals computed
 // here once so every backend traces bit-identical rays.
 std::vector<SsvRay> primary_rays(const View& v, const GridSpec& g, int width, int height);
-// The beam pass (raytrace/shaders/beam.h): the image in tiles of kBeamTile^2 pixels,
-// one ray per tile through its centre with its cap (the time past which the tile's rays
-// may be farther than side / 2 voxels from it) in tmax; and the per-pixel start times
-// from the per-tile ones (the CPU tracer's; the GL program reads the tile's directly).
+// The beam pass (raytrace/shaders/beam.h) in two rounds: the image in tiles of
+// kBeamTile^2 pixels, then each tile in sub-tiles of kBeamSubTile^2 pixels whose walks
+// start at their tile's start (a sub-tile's rays are some of its tile's). One ray per tile
+// or sub-tile through its centre, with its cap at the beam's finest level (the time past
+// which its rays may be farther than side / 2 voxels from it) in tmax.
 constexpr int kBeamTile = 8;
+constexpr int kBeamSubTile = 4;
+static_assert(kBeamTile % kBeamSubTile == 0);
 struct BeamTiles {
   int x = 0, y = 0;
 };
-BeamTiles beam_tiles(int width, int height);
-std::vector<SsvRay> beam_rays(const View& v, const GridSpec& g, int width, int height, float side);
-std::vector<float> pixel_starts(std::span<const float> tile_starts, int width, int height);
-// The same into `out` (width x height), kept across frames by the frame loops.
-void pixel_starts_into(std::span<const float> tile_starts, int width, int height, std::span<float> out);
+BeamTiles beam_tiles(int width, int height, int tile);
+struct BeamRays {
+  std::vector<SsvRay> tiles, subtiles;
+};
+BeamRays beam_rays(const View& v, const GridSpec& g, int width, int height, float side);
+// Both rounds on the CPU tracer's threads, and every pixel's start (its sub-tile's) into
+// `out` (width x height, kept across frames by the frame loops).
+void beam_pixel_starts_into(const BeamGrid& g, const BeamRays& r, int width, int height, int threads, std::span<float> out);
 // The camera origin and light position in grid space.
 std::array<float, 3> view_origin_grid(const View& v, const GridSpec& g);
 std::array<float, 3> view_light_grid(const View& v, const GridSpec& g);

@@ -44,8 +44,9 @@ std::string words_source(size_t chunks, int chunk_shift) {
 }
 
 // The beam pass (raytrace/shaders/beam.h): one invocation per tile ray, writing the
-// tile's start time. It reads no structure words, only the marked coarse cells.
-std::string beam_source() {
+// tile's start time (round 0), then one per sub-tile ray, starting at its tile's start and
+// writing its own (round 1). It reads no structure words, only the marked coarse cells.
+std::string beam_source(int round) {
   std::string s =
       "#version 450 core\n"
       "layout(local_size_x = " + std::to_string(kGroup) + ") in;\n"
@@ -56,17 +57,26 @@ std::string beam_source() {
   s += "layout(std430, binding = 8) readonly buffer SsvBeamOcc { uint ssv_beam_occ[]; };\n"
        "layout(std430, binding = 9) readonly buffer SsvTileRays { SsvRay ssv_tile_rays[]; };\n"
        "layout(std430, binding = 10) buffer SsvTileStart { float ssv_tile_start[]; };\n"
+       "layout(std430, binding = 11) readonly buffer SsvSubRays { SsvRay ssv_sub_rays[]; };\n"
+       "layout(std430, binding = 12) buffer SsvSubStart { float ssv_sub_start[]; };\n"
        "uniform uint u_tiles;\n"
-       "uniform uint u_cells;\n"
+       "uniform uint u_tiles_x;\n"
+       "uniform uint u_subtiles_x;\n"
+       "uniform uint u_first;\n"
+       "uniform uint u_depth;\n"
        "uniform float u_side;\n"
-       "uniform float u_inv_side;\n"
        "#define SSV_BEAM_OCC(i) ssv_beam_occ[i]\n";
   s += inline_embedded("raytrace/shaders/beam.h");
+  const std::string k = std::to_string(kBeamTile / kBeamSubTile) + "u";
   s += "void main() {\n"
        "  uint i = gl_GlobalInvocationID.x;\n"
-       "  if (i >= u_tiles) return;\n"
-       "  ssv_tile_start[i] = ssv_beam(ssv_tile_rays[i], u_cells, u_side, u_inv_side);\n"
-       "}\n";
+       "  if (i >= u_tiles) return;\n";
+  if (round == 0)
+    s += "  ssv_tile_start[i] = ssv_beam(ssv_tile_rays[i], u_first, u_depth, u_side, 0.0);\n";
+  else
+    s += "  uint tile = (i / u_subtiles_x / " + k + ") * u_tiles_x + (i % u_subtiles_x) / " + k + ";\n"
+         "  ssv_sub_start[i] = ssv_beam(ssv_sub_rays[i], u_first, u_depth, u_side, ssv_tile_start[tile]);\n";
+  s += "}\n";
   return s;
 }
 
@@ -97,15 +107,15 @@ std::string program_source(Format f, bool shading, size_t chunks, int chunk_shif
          "#define FMT_SLOT(state, a) " + p + "_slot(state, a)\n";
   s += inline_embedded("raytrace/shaders/traverse.h");
   if (!shading && beam) {
-    s += "layout(std430, binding = 10) readonly buffer SsvTileStart { float ssv_tile_start[]; };\n"
+    s += "layout(std430, binding = 12) readonly buffer SsvSubStart { float ssv_sub_start[]; };\n"
          "uniform uint u_width;\n"
-         "uniform uint u_tiles_x;\n"
+         "uniform uint u_subtiles_x;\n"
          "void main() {\n"
          "  uint i = gl_GlobalInvocationID.x;\n"
          "  if (i >= u_count) return;\n"
-         "  uint tile = (i / u_width / " + std::to_string(kBeamTile) + "u) * u_tiles_x + (i % u_width) / " +
-         std::to_string(kBeamTile) + "u;\n"
-         "  ssv_hits[i] = ssv_trace_from(0u, u_levels, ssv_rays[i], ssv_tile_start[tile]);\n"
+         "  uint tile = (i / u_width / " + std::to_string(kBeamSubTile) + "u) * u_subtiles_x + (i % u_width) / " +
+         std::to_string(kBeamSubTile) + "u;\n"
+         "  ssv_hits[i] = ssv_trace_from(0u, u_levels, ssv_rays[i], ssv_sub_start[tile]);\n"
          "}\n";
     return s;
   }
@@ -231,24 +241,34 @@ GlFrameRenderer::GlFrameRenderer(const Structure& s, int width, int height, bool
     const BeamGrid g = beam_grid(s);
     beam_setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     beam_cells_ = g.m;
+    beam_coarsest_cells_ = 1u << g.first;
     beam_side_ = g.side;
     beam_occ_ = gl::StorageBuffer(g.marked);
-    beam_.emplace(beam_source(), std::string(format_name(format_)) + " beam pass");
-    beam_->set("u_cells", g.m);
-    beam_->set("u_side", g.side);
-    beam_->set("u_inv_side", 1.0f / g.side);
+    for (int round = 0; round < 2; ++round) {
+      auto& p = beam_[round];
+      p.emplace(beam_source(round), std::string(format_name(format_)) + " beam pass, round " + std::to_string(round));
+      p->set("u_first", uint32_t(g.first));
+      p->set("u_depth", uint32_t(g.depth));
+      p->set("u_side", g.side);
+    }
     set_tile_uniforms();
   }
 }
 
 void GlFrameRenderer::set_tile_uniforms() {
-  const BeamTiles t = beam_tiles(width_, height_);
+  const BeamTiles t = beam_tiles(width_, height_, kBeamTile), u = beam_tiles(width_, height_, kBeamSubTile);
   tiles_ = uint32_t(t.x) * uint32_t(t.y);
+  subtiles_ = uint32_t(u.x) * uint32_t(u.y);
   trace_.set("u_width", uint32_t(width_));
-  trace_.set("u_tiles_x", uint32_t(t.x));
-  beam_->set("u_tiles", tiles_);
+  trace_.set("u_subtiles_x", uint32_t(u.x));
+  beam_[0]->set("u_tiles", tiles_);
+  beam_[1]->set("u_tiles", subtiles_);
+  beam_[1]->set("u_tiles_x", uint32_t(t.x));
+  beam_[1]->set("u_subtiles_x", uint32_t(u.x));
   tile_rays_ = gl::StorageBuffer::zeros(size_t(tiles_) * kRayWords);
   tile_start_ = gl::StorageBuffer::zeros(tiles_);
+  sub_rays_ = gl::StorageBuffer::zeros(size_t(subtiles_) * kRayWords);
+  sub_start_ = gl::StorageBuffer::zeros(subtiles_);
 }
 
 void GlFrameRenderer::resize(int width, int height) {
@@ -277,8 +297,9 @@ bool GlFrameRenderer::upload_rays(const View& v) {
   const auto rays = primary_rays(v, grid_, width_, height_);
   rays_.upload({reinterpret_cast<const uint32_t*>(rays.data()), rays.size() * kRayWords});
   if (beam_on_) {
-    const auto tiles = beam_rays(v, grid_, width_, height_, beam_side_);
-    tile_rays_.upload({reinterpret_cast<const uint32_t*>(tiles.data()), tiles.size() * kRayWords});
+    const BeamRays b = beam_rays(v, grid_, width_, height_, beam_side_);
+    tile_rays_.upload({reinterpret_cast<const uint32_t*>(b.tiles.data()), b.tiles.size() * kRayWords});
+    sub_rays_.upload({reinterpret_cast<const uint32_t*>(b.subtiles.data()), b.subtiles.size() * kRayWords});
   }
   rays_view_ = v;
   rays_valid_ = true;
@@ -301,12 +322,17 @@ void GlFrameRenderer::prepare(const View& v, bool shadows) {
     beam_occ_.bind(8);
     tile_rays_.bind(9);
     tile_start_.bind(10);
+    sub_rays_.bind(11);
+    sub_start_.bind(12);
   }
 }
 
 void GlFrameRenderer::dispatch() const {
   const uint32_t groups = (pixels() + kGroup - 1) / kGroup;
-  if (beam_on_) beam_->dispatch((tiles_ + kGroup - 1) / kGroup);
+  if (beam_on_) {
+    beam_[0]->dispatch((tiles_ + kGroup - 1) / kGroup);
+    beam_[1]->dispatch((subtiles_ + kGroup - 1) / kGroup);
+  }
   trace_.dispatch(groups);
   shade_.dispatch(groups);
 }

@@ -67,6 +67,7 @@ class GlFrameRenderer {
   const GridSpec& grid() const { return grid_; }
   bool beam() const { return beam_on_; }
   uint32_t beam_cells() const { return beam_cells_; }
+  uint32_t beam_coarsest_cells() const { return beam_coarsest_cells_; }
   double beam_setup_seconds() const { return beam_setup_seconds_; }
 
  private:
@@ -80,11 +81,13 @@ class GlFrameRenderer {
   gl::ComputeProgram trace_, shade_;
   std::vector<gl::StorageBuffer> words_;  // the structure, split when over the driver's limit
   gl::StorageBuffer rays_, hits_, rgba_, lit_;
-  // The beam pass: its program, marked cells (binding 8), tile rays (9), starts (10).
-  std::optional<gl::ComputeProgram> beam_;
+  // The beam pass: its programs (tiles, then sub-tiles), marked cells (binding 8), tile
+  // rays (9) and starts (10), sub-tile rays (11) and starts (12).
+  std::optional<gl::ComputeProgram> beam_[2];
   gl::StorageBuffer beam_occ_ = gl::StorageBuffer::zeros(1), tile_rays_ = gl::StorageBuffer::zeros(1),
-                    tile_start_ = gl::StorageBuffer::zeros(1);
-  uint32_t tiles_ = 0, beam_cells_ = 0;
+                    tile_start_ = gl::StorageBuffer::zeros(1), sub_rays_ = gl::StorageBuffer::zeros(1),
+                    sub_start_ = gl::StorageBuffer::zeros(1);
+  uint32_t tiles_ = 0, subtiles_ = 0, beam_cells_ = 0, beam_coarsest_cells_ = 0;
   float beam_side_ = 1;
   double beam_setup_seconds_ = 0;
   bool rays_valid_ = false;

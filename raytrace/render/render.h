@@ -38,10 +38,11 @@ struct RenderOutput {
   uint64_t primary_rays = 0, shadow_rays = 0, hit_pixels = 0, lit_pixels = 0;
   uint64_t max_iterations = 0;    // largest loop count of any ray
   uint64_t primary_iterations = 0;  // loop counts of the primary rays, summed (empty cubes left + 1 per ray)
-  // The beam pass, when on: its coarse grid (cells per axis), and the seconds taken once
-  // per structure to build it (outside the frame times; the pass itself is inside them).
+  // The beam pass, when on: its pyramid's finest and coarsest grids (cells per axis), and
+  // the seconds taken once per structure to build it (outside the frame times; the pass
+  // itself is inside them).
   bool beam = false;
-  uint32_t beam_cells = 0;
+  uint32_t beam_cells = 0, beam_coarsest_cells = 0;
   double beam_setup_seconds = 0;
   bool bound_reached = false;     // some ray hit the iteration bound (a bug if ever true)
 };
@@ -52,8 +53,9 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req);
 // and the share of those hit pixels the light reaches (none without shadow rays). A view
 // that mostly misses, or whose light is walled off, times little traversal work.
 double hit_fraction(const RenderOutput& o);
-// The beam pass of a run, for records: null when off, else its tile side in pixels and
-// its coarse cells per axis (records give beam_setup_seconds beside it, as a timing).
+// The beam pass of a run, for records: null when off, else its tile and sub-tile sides in
+// pixels and the cells per axis of its finest and coarsest grids (records give beam_setup_seconds
+// beside it, as a timing).
 nlohmann::json beam_json(const RenderOutput& o);
 double lit_fraction(const RenderOutput& o);
 

@@ -73,7 +73,7 @@ double process_cpu_seconds() {
 
 nlohmann::json beam_json(const RenderOutput& o) {
   if (!o.beam) return nullptr;
-  return {{"tile", kBeamTile}, {"cells", o.beam_cells}};
+  return {{"tile", kBeamTile}, {"subtile", kBeamSubTile}, {"cells", o.beam_cells}, {"coarsest_cells", o.beam_coarsest_cells}};
 }
 
 double hit_fraction(const RenderOutput& o) { return o.primary_rays ? double(o.hit_pixels) / double(o.primary_rays) : 0.0; }
@@ -98,7 +98,7 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   std::vector<uint32_t> shadow_pixel;
   out.rgba.assign(n, 0);
   BeamGrid beam;
-  std::vector<SsvRay> tile_rays;
+  BeamRays tile_rays;
   if (req.beam) {
     const auto t0 = std::chrono::steady_clock::now();
     beam = beam_grid(s);
@@ -106,6 +106,7 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
     tile_rays = beam_rays(req.view, g, req.width, req.height, beam.side);
     out.beam = true;
     out.beam_cells = beam.m;
+    out.beam_coarsest_cells = 1u << beam.first;
   }
   // The result buffers outlive the frames, as a renderer's would: only the first frame
   // pays for their pages.
@@ -116,7 +117,7 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = process_cpu_seconds();
     if (req.beam) {
-      pixel_starts_into(beam_starts(beam, tile_rays, req.threads), req.width, req.height, starts);
+      beam_pixel_starts_into(beam, tile_rays, req.width, req.height, req.threads, starts);
       trace_rays_into(s, rays, req.threads, starts, out.hits);
     } else {
       trace_rays_into(s, rays, req.threads, {}, out.hits);

@@ -21,6 +21,7 @@ RenderOutput render_gl(const Structure& s, const RenderRequest& req) {
   GlFrameRenderer frame(s, req.width, req.height, req.beam);
   out.beam = frame.beam();
   out.beam_cells = frame.beam_cells();
+  out.beam_coarsest_cells = frame.beam_coarsest_cells();
   out.beam_setup_seconds = frame.beam_setup_seconds();
   frame.upload_rays(req.view);
   frame.prepare(req.view, req.shadows);

@@ -164,6 +164,108 @@ void check_beam_keeps_every_hit(bool gl_backend) {
 
 TEST(Beam, NeverChangesAPixelOnTheCpu) { check_beam_keeps_every_hit(false); }
 
+SsvRay ray_of(const double o[3], const double d[3], float tmax) {
+  SsvRay r;
+  r.ox = float(o[0]), r.oy = float(o[1]), r.oz = float(o[2]);
+  r.dx = float(d[0]), r.dy = float(d[1]), r.dz = float(d[2]);
+  r.ix = 1.0f / r.dx, r.iy = 1.0f / r.dy, r.iz = 1.0f / r.dz;
+  r.tmax = tmax;
+  return r;
+}
+
+// The beam's promise itself: a centre ray and a spread delta (every ray of the tile is
+// within t delta of it, L-inf, at parameter t) give a start before which none of those
+// rays hits a voxel. Checked adversarially: a few isolated voxels (so most coarse cells
+// are empty and the walk reaches every level of the pyramid), and for each, rays aimed at
+// it from random eyes (outside, on and inside the cube) with the centre ray placed so
+// that the aimed ray lies at a corner or an edge of the spread, at spreads that stop the
+// walk at every level.
+TEST(Beam, NoRayWithinTheSpreadHitsBeforeTheStart) {
+  test::SplitMix rng{41};
+  int checked = 0;
+  for (int levels : {8, 10}) {
+    const uint32_t n = 1u << levels;
+    std::vector<uint64_t> codes;
+    std::vector<std::array<double, 3>> voxels;
+    for (int i = 0; i < 40; ++i) {
+      const uint32_t x = rng.below(n), y = rng.below(n), z = rng.below(n);
+      codes.push_back(morton_encode(x, y, z));
+      voxels.push_back({x + 0.5, y + 0.5, z + 0.5});
+    }
+    StructureRequest sreq;
+    sreq.formats = {Format::kSvdag};
+    const test::Reduced x = test::reduce_codes(codes, levels, sreq);
+    const Structure s = std::move(encode_all(x.r, x.in, sreq).at(0));
+    const BeamGrid g = beam_grid(s);
+    ASSERT_LT(g.first, g.depth);
+    for (int tile = 0; tile < 3000; ++tile) {
+      const auto& v = voxels[rng.below(uint32_t(voxels.size()))];
+      double o[3], d[3], dc[3];
+      const double r = tile % 3 == 0 ? 0.4 : tile % 3 == 1 ? 0.5 : 2.0;
+      for (int a = 0; a < 3; ++a) {
+        o[a] = n * (0.5 + r * (rng.unit() * 2 - 1));
+        d[a] = (v[a] + (rng.unit() - 0.5) * 0.9) - o[a];
+      }
+      const double len = std::max({std::fabs(d[0]), std::fabs(d[1]), std::fabs(d[2])});
+      for (double& c : d) c /= len;
+      const double delta = std::exp(std::log(1e-4) + rng.unit() * (std::log(0.1) - std::log(1e-4)));
+      for (int a = 0; a < 3; ++a) {
+        const double u = rng.below(4) ? (rng.below(2) ? 1.0 : -1.0) : rng.unit() * 2 - 1;
+        dc[a] = d[a] - 0.999 * delta * u;
+      }
+      const SsvRay centre = ray_of(o, dc, float(0.5 * g.side / delta));
+      const float start = beam_starts(g, std::span<const SsvRay>(&centre, 1), 1).at(0);
+      const SsvHit h = trace_ray(s, ray_of(o, d, std::numeric_limits<float>::infinity()));
+      if (!h.hit) continue;
+      ++checked;
+      ASSERT_GE(h.t, start) << "L" << levels << " tile " << tile << " delta " << delta;
+    }
+  }
+  EXPECT_GT(checked, 3000);
+}
+
+// Random eyes (outside, at the cube's faces, inside), targets, fields of view and image
+// sizes over grids of isolated voxels and thin shells, where a tile's rays pass next to
+// geometry that its centre ray misses: every level of the beam's pyramid, its caps and
+// its steps between levels are exercised, and no pixel may change.
+TEST(Beam, RandomViewsOverThinGeometryKeepEveryHit) {
+  test::SplitMix rng{29};
+  uint64_t steps_beam = 0, steps_plain = 0;
+  for (int levels : {7, 9}) {
+    for (GridKind kind : {GridKind::kRandomSparse, GridKind::kSphereShell}) {
+      StructureRequest sreq;
+      sreq.formats = {Format::kSvdag};
+      const test::Reduced x = test::reduce_codes(test::make_grid(kind, levels, uint64_t(levels) * 7 + uint64_t(kind)), levels, sreq);
+      const Structure s = std::move(encode_all(x.r, x.in, sreq).at(0));
+      for (int v = 0; v < 12; ++v) {
+        RenderRequest req;
+        req.width = 40 + int(rng.below(60));
+        req.height = 30 + int(rng.below(50));
+        req.threads = 2;
+        req.shadows = false;
+        req.view.fov_y_deg = 10 + rng.unit() * 90;
+        const double r = v % 3 == 0 ? 0.2 + rng.unit() * 0.6 : v % 3 == 1 ? 1.0 : 1.5 + rng.unit() * 2;
+        for (int a = 0; a < 3; ++a) {
+          req.view.eye[a] = 0.5 + r * (rng.unit() * 2 - 1);
+          req.view.target[a] = rng.unit();
+        }
+        req.beam = false;
+        const RenderOutput a = render_cpu(s, req);
+        req.beam = true;
+        const RenderOutput b = render_cpu(s, req);
+        ASSERT_TRUE(b.beam);
+        for (size_t i = 0; i < a.hits.size(); ++i) {
+          expect_same_hit(a.hits[i], b.hits[i], "L" + std::to_string(levels) + " grid " + std::to_string(int(kind)) + " view " +
+                                                    std::to_string(v) + " pixel " + std::to_string(i));
+          steps_plain += a.hits[i].iterations;
+          steps_beam += b.hits[i].iterations;
+        }
+      }
+    }
+  }
+  EXPECT_LT(steps_beam, steps_plain);
+}
+
 TEST(Beam, NeverChangesAPixelOnGl) {
   std::string why;
   ASSERT_TRUE(gl::GlContext::available(&why)) << why;
