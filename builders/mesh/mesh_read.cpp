@@ -290,7 +290,8 @@ uint64_t ply_type_bytes(std::string_view t) {
 // Returns true for an ascii PLY. Also checks that the elements the header announces fit
 // the bytes after it (a property takes at least its binary size, or 2 bytes in ascii: a
 // digit and a separator), so that a header claiming 4 G vertices is an error before
-// anything is allocated for them.
+// anything is allocated for them; an element with entries but no property would take no
+// bytes, and OpenMesh would add its count of vertices (0, 0, 0) from nothing: an error too.
 bool check_ply_header(const std::string& data, const std::string& where) {
   size_t pos = 0;
   int line_no = 0;
@@ -331,6 +332,9 @@ bool check_ply_header(const std::string& data, const std::string& where) {
       uint64_t need = 0;
       std::string announced;
       for (const Element& e : elements) {
+        if (e.count > 0 && e.min_bytes == 0)
+          fail(where, "corrupt PLY header: element '" + e.name + "' announces " + std::to_string(e.count) +
+                          " entries but no property");
         need += e.count * e.min_bytes;
         announced += (announced.empty() ? "" : ", ") + std::to_string(e.count) + " " + e.name;
       }

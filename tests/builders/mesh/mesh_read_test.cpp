@@ -507,6 +507,14 @@ TEST(MeshReadErrors, ParseFailures) {
   expect_input_error(write_file(dir / "shortprop.ply",
                                 "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float\nend_header\n"),
                      "corrupt PLY header (line 4)");
+  // Entries with no property: found by fuzz_ply as a timeout (OpenMesh added 99,999,994
+  // vertices from a 167-byte file whose 'property' line was misspelt).
+  expect_input_error(write_file(dir / "noprop.ply",
+                                "ply\nformat binary_big_endian 1.0\nelement vertex 99999994\npropJJerty flo x\n"
+                                "end_header\n\x01\x02\x03"),
+                     "element 'vertex' announces 99999994 entries but no property");
+  expect_input_error(write_file(dir / "noprop_ascii.ply", "ply\nformat ascii 1.0\nelement face 2\nend_header\n"),
+                     "element 'face' announces 2 entries but no property");
   expect_input_error(write_file(dir / "notoff.off", "this is not an OFF file\n1 2 3\n"), "not an OFF file");
   expect_input_error(write_file(dir / "4off.off", "4OFF\n1 1 0\n0 0 0 0\n3 0 0 0\n"), "not an OFF file");
   expect_input_error(write_file(dir / "nocounts.off", "OFF\n"), "counts");
