@@ -151,6 +151,8 @@ if(SSVDAG_BUILD_TESTS)
     # The translation count (experiments/translation_potential.py) on hand-made grids and a real cube48 file.
     add_test(NAME translation_potential_py COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/experiments/test_translation_potential.py)
     set_tests_properties(translation_potential_py PROPERTIES ENVIRONMENT "SSVDAG_EXE=$<TARGET_FILE:ssvdag>")
+    # The Embree time ratio with intervals (experiments/ab_embree.py), on a stand-in binary.
+    add_test(NAME ab_embree_py COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/experiments/test_ab_embree.py)
   endif()
   # Command-line tests drive the real executable.
   add_dependencies(ssvdag_tests ssvdag)
