@@ -9,6 +9,8 @@
 #include "cmd/commands.h"
 #include "common/atomic_file.h"
 #include "common/errors.h"
+#include "common/machine.h"
+#include "common/version.h"
 #include "raytrace/accuracy/accuracy.h"
 #include "structures/registry.h"
 
@@ -115,6 +117,9 @@ Action add_accuracy(CLI::App& app) {
         nlohmann::json j = accuracy_json(o->input, r, req);
         j["triangles"] = soup.triangle_count();
         j["input_path"] = info.resolved;
+        // Like every result record: which binary and machine produced it.
+        j["tool"] = {{"name", "ssvdag"}, {"version", project_version()}, {"git_revision", git_revision()}};
+        j["machine"] = to_json(machine_info());
         std::printf("%s\n", j.dump().c_str());
         std::fflush(stdout);
       } else {

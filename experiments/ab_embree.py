@@ -8,7 +8,8 @@ round's value is the median of its per-frame ratios (voxel frame / the Embree fr
 after it, so a drift of the shared machine's speed mostly cancels); the report gives, per
 case, the median over the rounds with its 95 % bootstrap interval (report_stats.median_ci),
 and the median voxel and Embree frame times. The options after `--` go to every run
-(image size, --frames, -j, --embree packet16, --no-beam, ...).
+(image size, --frames, -j, --embree packet16, --no-beam, ...). The JSON written with --json
+keeps the records' `tool` (the binary's git revision) and `machine`.
 
   /usr/bin/python3 experiments/ab_embree.py --rounds 5 \\
       conf11=conference/conference.obj.gz:11:svdag:center \\
@@ -18,7 +19,6 @@ and the median voxel and Embree frame times. The options after `--` go to every 
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -58,19 +58,6 @@ def run_case(binary, case, extra):
     return json.loads(lines[0])
 
 
-def provenance(binary):
-    """The binary's version line (its git revision) and the machine the rounds ran on."""
-    ver = subprocess.run([binary, "--version"], check=False, capture_output=True, text=True).stdout.strip()
-    model = ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            model = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), "")
-    except OSError:
-        pass
-    return {"binary": binary, "version": ver, "machine": {"host": platform.node(), "cpu": model, "cores": os.cpu_count(),
-                                                          "system": platform.platform()}}
-
-
 def summary(label, rounds):
     """One report line for a case's rounds [(ratio, voxel s, Embree s), ...]."""
     med, lo, hi = median_ci([r[0] for r in rounds])
@@ -95,18 +82,22 @@ def main():
         ap.error(str(e))
     if len({c[0] for c in cases}) != len(cases):
         ap.error("case labels must be distinct")
-    prov = provenance(args.binary)
-    print(f"{args.binary}: {prov['version']}; {prov['machine']['cpu']}, {prov['machine']['cores']} cores", flush=True)
     rounds = {c[0]: [] for c in cases}
+    prov = {}
     for r in range(args.rounds):
         for case in cases if r % 2 == 0 else list(reversed(cases)):
-            rounds[case[0]].append(round_of(run_case(args.binary, case, extra)))
+            rec = run_case(args.binary, case, extra)
+            if not prov:
+                # The records say which binary and machine made them (the same for every run).
+                prov = {"tool": rec.get("tool"), "machine": rec.get("machine")}
+                print(f"{args.binary}: {prov['tool']}; {prov['machine']}", flush=True)
+            rounds[case[0]].append(round_of(rec))
         print(f"round {r + 1}: " + "  ".join(f"{c[0]} {rounds[c[0]][-1][0]:.2f}" for c in cases), flush=True)
     for c in cases:
         print(summary(c[0], rounds[c[0]]))
     if args.json:
         with open(args.json, "w") as f:
-            json.dump({"command": sys.argv, **prov, "cases": {c[0]: {"mesh": c[1], "levels": c[2], "structure": c[3], "camera": c[4],
+            json.dump({"command": sys.argv, "binary": args.binary, **prov, "cases": {c[0]: {"mesh": c[1], "levels": c[2], "structure": c[3], "camera": c[4],
                                                               "rounds": rounds[c[0]]} for c in cases}}, f, indent=1)
     return 0
 

@@ -19,9 +19,6 @@ from report_stats import HAVE_SCIPY  # noqa: E402
 FAKE = r'''#!/usr/bin/env python3
 import json, os, sys
 a = sys.argv[1:]
-if a == ["--version"]:
-    print("0.1.0 (fakefakefake)")
-    sys.exit(0)
 with open(os.environ["AB_LOG"], "a") as f:
     f.write(" ".join(a) + "\n")
 cam = a[a.index("--camera") + 1]
@@ -32,7 +29,8 @@ ratio = 2.0 if a[a.index("--structure") + 1] == "svdag" else 3.0
 mesh = [0.1, 0.1, 0.1, 0.1, 0.1]
 vox = [ratio * m * (1.5 if i == 2 else 1.0) for i, m in enumerate(mesh)]
 print("a table line")
-print(json.dumps({"voxel_frame_seconds": vox, "mesh_frame_seconds": mesh, "level": int(a[a.index("-L") + 1])}))
+print(json.dumps({"voxel_frame_seconds": vox, "mesh_frame_seconds": mesh, "level": int(a[a.index("-L") + 1]),
+                  "tool": {"name": "ssvdag", "git_revision": "fakefakefake"}, "machine": {"hardware_threads": 2}}))
 '''
 
 
@@ -95,9 +93,9 @@ class AbEmbree(unittest.TestCase):
         with open(out_json) as f:
             rec = json.load(f)
         self.assertEqual(rec["cases"]["b"]["levels"], 12)
-        self.assertEqual(rec["version"], "0.1.0 (fakefakefake)")
+        self.assertEqual(rec["tool"]["git_revision"], "fakefakefake")
         self.assertIn("fakefakefake", lines[0])
-        self.assertGreater(rec["machine"]["cores"], 0)
+        self.assertEqual(rec["machine"]["hardware_threads"], 2)
         self.assertEqual(len(rec["cases"]["a"]["rounds"]), 4)
 
     def test_a_failing_run_is_an_error(self):

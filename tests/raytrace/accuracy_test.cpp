@@ -196,6 +196,8 @@ TEST(AccuracyCli, OneJsonRecordPerLevel) {
     EXPECT_GT(j["voxel_rays_per_second"].get<double>(), 0);
     EXPECT_GT(j["mesh_rays_per_second"].get<double>(), 0);
     EXPECT_GT(j["voxel_over_mesh_time"].get<double>(), 0);
+    EXPECT_FALSE(j["tool"]["git_revision"].get<std::string>().empty());
+    EXPECT_GT(j["machine"]["hardware_threads"].get<unsigned>(), 0u);
   }
   // Every record says how its errors split at the planar bound.
   for (const auto& j : recs) {
