@@ -55,14 +55,17 @@ void BM_TraceCpu(benchmark::State& state, std::string scene, std::string view, i
   req.shadows = shadows;
   req.view = named_view("proc:" + scene, view);
   uint64_t rays = 0;
+  std::string pass;
   for (auto _ : state) {
     const RenderOutput o = render_cpu(s, req);
     rays += o.primary_rays + o.shadow_rays;
+    pass = start_pass_name(o);
     benchmark::DoNotOptimize(o.rgba.data());
   }
   state.counters["rays"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
   state.counters["structure_bytes"] = double(s.info().data_bytes);
-  state.SetLabel(format_name(s.info().format));
+  // Which start pass the primary rays had (raytrace/cpu/splat.h by default).
+  state.SetLabel(std::string(format_name(s.info().format)) + ", " + pass + " pass");
 }
 
 void BM_TraceGl(benchmark::State& state, std::string scene, int levels, int format_index) {

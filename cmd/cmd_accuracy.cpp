@@ -72,7 +72,7 @@ Action add_accuracy(CLI::App& app) {
   struct Opts {
     std::string input, levels, structure = "ssvdag", camera = "overview", views, data_root, embree = "single", hits_csv;
     int width = 320, height = 200, frames = 5, threads = 0;
-    bool json = false, no_beam = false;
+    bool json = false, no_beam = false, no_splat = false;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("input", o->input, "Mesh file (obj, ply, off, stl; .gz/.zip) or proc:plant|statue|atrium")->required();
@@ -90,7 +90,9 @@ Action add_accuracy(CLI::App& app) {
   sub->add_option("--data-root", o->data_root, "Where relative mesh paths are looked up (default $SSVDAG_DATA or ../shared/data/meshes)");
   sub->add_option("--hits-csv", o->hits_csv,
                   "Write one CSV row per pixel (voxel and mesh t, mesh normal and hit point) to PREFIX-L<level>.csv");
-  sub->add_flag("--no-beam", o->no_beam, "Voxel tracer without the beam pass (every ray walks from the grid entry)");
+  sub->add_flag("--no-beam", o->no_beam, "Voxel tracer without a start pass, beam or splat (every ray walks from the grid entry)");
+  sub->add_flag("--no-splat", o->no_splat,
+                "CPU tracer: primary rays started by the beam pass instead of the splat pass (same hits)");
   sub->add_flag("--json", o->json, "Print one JSON record per level instead of the table");
   return [o]() {
     const auto levels = parse_levels(o->levels);
@@ -105,6 +107,7 @@ Action add_accuracy(CLI::App& app) {
     req.threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
     req.embree_mode = o->embree == "packet16" ? EmbreeMode::kPacket16 : EmbreeMode::kSingle;
     req.beam = !o->no_beam;
+    req.splat = !o->no_splat;
     req.view = named_view(o->input, o->camera, o->views.empty() ? std::string() : read_file(o->views));
     SceneInfo info;
     const TriangleSoup soup = load_scene(o->input, default_data_root(o->data_root), &info);

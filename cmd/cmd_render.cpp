@@ -33,7 +33,7 @@ Action add_render(CLI::App& app) {
   struct Opts {
     std::string file, backend = "gl", camera = "overview", orbit, out, views;
     int width = 640, height = 360, frames = 1, threads = 0;
-    bool no_shadows = false, no_beam = false, json = false;
+    bool no_shadows = false, no_beam = false, no_splat = false, json = false;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("file", o->file, "A .ssv structure file (" + traversable_format_names() + ")")->required();
@@ -47,7 +47,9 @@ Action add_render(CLI::App& app) {
   sub->add_option("--frames", o->frames, "Frames to render; timings are their median")->check(CLI::Range(1, 100000));
   sub->add_option("--threads,-j", o->threads, "CPU backend threads (default: all)");
   sub->add_flag("--no-shadows", o->no_shadows, "Primary rays only");
-  sub->add_flag("--no-beam", o->no_beam, "No beam pass: every primary ray walks from the grid entry (same hits, more steps)");
+  sub->add_flag("--no-beam", o->no_beam, "No start pass (beam or splat): every primary ray walks from the grid entry (same hits, more steps)");
+  sub->add_flag("--no-splat", o->no_splat,
+                "CPU tracer: primary rays started by the beam pass instead of the splat pass (same hits)");
   sub->add_option("--out,-o", o->out, "Output PNG")->required();
   sub->add_flag("--json", o->json, "Print one JSON record of the run");
   return [o]() {
@@ -58,6 +60,7 @@ Action add_render(CLI::App& app) {
     req.frames = o->frames;
     req.shadows = !o->no_shadows;
     req.beam = !o->no_beam;
+    req.splat = !o->no_splat;
     req.threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
     const std::string views = o->views.empty() ? std::string() : read_file(o->views);
     const std::string scene = view::scene_of(o->file);
@@ -106,6 +109,7 @@ Action add_render(CLI::App& app) {
                         {"hit_voxel_hash", hash},
                         {"max_iterations", r.max_iterations},
                         {"iterations_per_primary_ray", r.primary_rays ? double(r.primary_iterations) / double(r.primary_rays) : 0.0},
+                        {"start_pass", start_pass_name(r)},
                         {"beam", beam_json(r)},
                         {"beam_setup_seconds", r.beam_setup_seconds},
                         {"image", o->out}};

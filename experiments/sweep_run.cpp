@@ -482,6 +482,7 @@ nlohmann::json trace_record(const TracedRun& t) {
           {"lit_fraction", o.shadow_rays ? nlohmann::json(lit_fraction(o)) : nlohmann::json()},
           {"view", {{"eye", t.view.eye}, {"target", t.view.target}, {"up", t.view.up}, {"fov", t.view.fov_y_deg},
                     {"light", t.view.light}, {"interior", t.view.interior}}},
+          {"start_pass", start_pass_name(o)},
           {"beam", beam_json(o)},
           {"beam_setup_seconds", o.beam_setup_seconds},
           {"hit_voxel_hash", hex64(hit_voxel_hash(o.hits))}};

@@ -24,6 +24,8 @@ namespace rt {
 struct SsvRay;
 struct SsvHit;
 }  // namespace rt
+struct SplatCamera;
+struct SplatScratch;
 
 // The graph of the one reduction (builders/reduce) that a structure is encoded from. A
 // structure that merges more (a larger symmetry group, say) reduces one of these further
@@ -56,14 +58,19 @@ using TraceFn = void (*)(const Structure& s, std::span<const rt::SsvRay> rays, r
 // cells per axis, depth <= levels - 2): the non-empty nodes of that depth, dilated by one
 // cell, in the bitmap layout beam.h reads.
 using OccupancyFn = std::vector<uint32_t> (*)(const Structure& s, int depth);
-// A format's tracer: both compiled from the generic sources for its traits
+// The splat pass (raytrace/cpu/splat.h): the start times of a camera's primary rays, for
+// the image rows [y_begin, y_end).
+using SplatFn = void (*)(const Structure& s, const SplatCamera& c, std::span<const rt::SsvRay> rays, int y_begin, int y_end,
+                         SplatScratch& scratch, std::span<float> start);
+// A format's tracer: all compiled from the generic sources for its traits
 // (`trace_with<Traits>`); null for a storage-only structure.
 struct Tracer {
   TraceFn rays = nullptr;
   OccupancyFn occupancy = nullptr;
+  SplatFn splat = nullptr;
   constexpr Tracer() = default;
   constexpr Tracer(std::nullptr_t) {}
-  constexpr Tracer(TraceFn r, OccupancyFn o) : rays(r), occupancy(o) {}
+  constexpr Tracer(TraceFn r, OccupancyFn o, SplatFn p) : rays(r), occupancy(o), splat(p) {}
 };
 
 struct FormatEntry {

@@ -145,14 +145,20 @@ AccuracyResult measure_accuracy(const Structure& s, const EmbreeScene& mesh, dou
   std::vector<float> mesh_t(rays.size());
   BeamGrid beam;
   BeamRays tile_rays;
-  if (req.beam) {
+  const bool splat = req.beam && req.splat;
+  SplatPass splats;
+  if (splat) splats = SplatPass(splat_camera(req.view, s.info().grid, req.width, req.height), threads);
+  if (req.beam && !splat) {
     beam = beam_grid(s);
     tile_rays = beam_rays(req.view, s.info().grid, req.width, req.height, beam.side);
   }
   std::vector<float> starts(req.beam ? rays.size() : 0);
   for (int f = 0; f < std::max(1, req.frames); ++f) {
     auto t = Clock::now();
-    if (req.beam) {
+    if (splat) {
+      splats.starts_into(s, rays, starts);
+      trace_rays_into(s, rays, threads, starts, hits);
+    } else if (req.beam) {
       beam_pixel_starts_into(beam, tile_rays, req.width, req.height, threads, starts);
       trace_rays_into(s, rays, threads, starts, hits);
     } else {
@@ -245,7 +251,8 @@ nlohmann::json accuracy_json(const std::string& scene, const AccuracyLevel& leve
           {"voxel_over_mesh_time", r.time_ratio()},
           {"voxel_rays_per_second", r.voxel_rays_per_second()},
           {"mesh_rays_per_second", r.mesh_rays_per_second()},
-          {"voxel_tracer", req.beam ? "C++ reference tracer, beam pass" : "C++ reference tracer"},
+          {"voxel_tracer", !req.beam ? "C++ reference tracer" : req.splat ? "C++ reference tracer, splat pass" : "C++ reference tracer, beam pass"},
+          {"start_pass", !req.beam ? "none" : req.splat ? "splat" : "beam"},
           {"mesh_tracer", EmbreeScene::version() + " (" + embree_mode_name(req.embree_mode) + ", robust)"},
           {"max_iterations", r.max_iterations},
           {"bound_reached", r.bound_reached},

@@ -76,6 +76,8 @@ struct AccuracyRequest {
   // The voxel tracer's beam pass for these primary rays (raytrace/shaders/beam.h), timed
   // with it; Embree traces the same rays from their origin.
   bool beam = true;
+  // With the beam on: the splat pass (raytrace/cpu/splat.h) instead of the beam.
+  bool splat = true;
   // When set, one CSV row per pixel (voxel and mesh t, mesh normal and hit point) is
   // written there, atomically (raytrace/accuracy/accuracy_hits.py reads it).
   std::string hits_csv;

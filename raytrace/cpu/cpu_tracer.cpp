@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <exception>
+#include <mutex>
 #include <thread>
 
 #include "common/errors.h"
@@ -80,6 +82,30 @@ std::vector<float> beam_starts(const BeamGrid& g, std::span<const SsvRay> tile_r
     for (size_t j = i; j < i + k; ++j) out[j] = rt::Beam::ssv_beam(tile_rays[j], uint32_t(g.first), uint32_t(g.depth), g.side, t0 ? t0[j] : 0.0f);
   });
   return out;
+}
+
+SplatPass::SplatPass(const SplatCamera& c, int threads)
+    : cam_(c), bands_(size_t(std::clamp(threads, 1, std::max(1, c.height)))) {}
+
+void SplatPass::starts_into(const Structure& s, std::span<const SsvRay> rays, std::span<float> out) {
+  if (bands_.empty()) throw UsageError("splat: a pass without a camera");
+  const auto splat = traced(s).trace.splat;
+  const int n = int(bands_.size()), h = cam_.height;
+  std::vector<std::thread> pool;
+  std::exception_ptr error;
+  std::mutex m;
+  auto band = [&](int k) {
+    try {
+      splat(s, cam_, rays, h * k / n, h * (k + 1) / n, bands_[size_t(k)], out);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(m);
+      if (!error) error = std::current_exception();
+    }
+  };
+  for (int k = 1; k < n; ++k) pool.emplace_back(band, k);
+  band(0);
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
 }
 
 SsvRay make_grid_ray(const GridSpec& g, const double origin[3], const double dir[3], double tmax) {

@@ -47,6 +47,34 @@ BeamGrid beam_grid(const Structure& s);
 // t0: per tile ray, a time before which its rays are known to hit nothing (0 when null).
 std::vector<float> beam_starts(const BeamGrid& g, std::span<const SsvRay> tile_rays, int threads, const float* t0 = nullptr);
 
+// The splat pass for primary rays (raytrace/cpu/splat.h): their pinhole camera in grid
+// space: eye, unit forward f, right r and up u; pixel (x, y)'s ray has the direction
+// f + sx r + sy u, sx = (2 (x + 0.5) / width - 1) th aspect, sy = (1 - 2 (y + 0.5) / height) th.
+struct SplatCamera {
+  double eye[3] = {}, f[3] = {}, r[3] = {}, u[3] = {};
+  double th = 1, aspect = 1;
+  int width = 0, height = 0;
+};
+// What one band of rows of the splat pass works in, kept across frames.
+struct SplatScratch {
+  std::vector<float> first, ix, iy, iz;
+  std::vector<uint8_t> closed;
+  std::vector<int> open;
+};
+// The splat pass of one camera: per pixel of its primary rays `rays` (row-major), a time
+// before which the ray hits nothing, +inf where it hits nothing at all, into `out`; the
+// image in `threads` bands of rows, each on a thread of its own.
+class SplatPass {
+ public:
+  SplatPass() = default;
+  SplatPass(const SplatCamera& c, int threads);
+  void starts_into(const Structure& s, std::span<const SsvRay> rays, std::span<float> out);
+
+ private:
+  SplatCamera cam_;
+  std::vector<SplatScratch> bands_;
+};
+
 // A ray from world space into the structure's grid space, with its reciprocal direction.
 SsvRay make_grid_ray(const GridSpec& g, const double origin[3], const double dir[3], double tmax);
 

@@ -122,8 +122,16 @@ void trace_rays_with(const Structure& s, std::span<const SsvRay> rays, SsvHit* o
   for (size_t i = 0; i < rays.size(); ++i) out[i] = rt::Traversal<F>::ssv_walk(b, levels, rays[i], tstart ? tstart[i] : 0.0f, w);
 }
 
+namespace rt {
+template <class F>
+void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay> rays, int y_begin, int y_end,
+                SplatScratch& scratch, std::span<float> start);
+}  // namespace rt
+
 // What a traversable structure registers as its tracer: `.trace = trace_with<Traits>`.
 template <class F>
-inline constexpr Tracer trace_with{&trace_rays_with<F>, &rt::coarse_occupancy<F>};
+inline constexpr Tracer trace_with{&trace_rays_with<F>, &rt::coarse_occupancy<F>, &rt::splat_rows<F>};
 
 }  // namespace ssv
+
+#include "raytrace/cpu/splat.h"

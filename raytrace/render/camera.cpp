@@ -212,6 +212,19 @@ std::vector<SsvRay> primary_rays(const View& v, const GridSpec& g, int width, in
   return rays;
 }
 
+SplatCamera splat_camera(const View& v, const GridSpec& g, int width, int height) {
+  const CameraBasis c = camera_basis(v, g, width, height);
+  const double k = double(g.resolution()) / g.size;
+  SplatCamera s;
+  for (int a = 0; a < 3; ++a) {
+    s.eye[a] = (c.eye[a] - g.origin[a]) * k;
+    s.f[a] = c.f[a], s.r[a] = c.r[a], s.u[a] = c.u[a];
+  }
+  s.th = c.th, s.aspect = c.aspect;
+  s.width = width, s.height = height;
+  return s;
+}
+
 BeamTiles beam_tiles(int width, int height, int tile) {
   return {(width + tile - 1) / tile, (height + tile - 1) / tile};
 }

@@ -58,6 +58,8 @@ BeamRays beam_rays(const View& v, const GridSpec& g, int width, int height, floa
 // Both rounds on the CPU tracer's threads, and every pixel's start (its sub-tile's) into
 // `out` (width x height, kept across frames by the frame loops).
 void beam_pixel_starts_into(const BeamGrid& g, const BeamRays& r, int width, int height, int threads, std::span<float> out);
+// The camera of primary_rays as the splat pass (raytrace/cpu/splat.h) projects with.
+SplatCamera splat_camera(const View& v, const GridSpec& g, int width, int height);
 // The camera origin and light position in grid space.
 std::array<float, 3> view_origin_grid(const View& v, const GridSpec& g);
 std::array<float, 3> view_light_grid(const View& v, const GridSpec& g);

@@ -19,8 +19,11 @@ struct RenderRequest {
   bool shadows = true;
   View view;
   int threads = 1;  // CPU backend
-  // The beam pass for primary rays (raytrace/shaders/beam.h): the same hits, fewer steps.
+  // A start pass for primary rays: the same hits, fewer steps. The GL backend has the
+  // beam (raytrace/shaders/beam.h); the CPU backend the splat (raytrace/cpu/splat.h), or
+  // the beam with splat = false.
   bool beam = true;
+  bool splat = true;
 };
 
 struct RenderOutput {
@@ -42,6 +45,7 @@ struct RenderOutput {
   // the seconds taken once per structure to build it (outside the frame times; the pass
   // itself is inside them).
   bool beam = false;
+  bool splat = false;  // the splat pass gave the starts (CPU backend)
   uint32_t beam_cells = 0, beam_coarsest_cells = 0;
   double beam_setup_seconds = 0;
   bool bound_reached = false;     // some ray hit the iteration bound (a bug if ever true)
@@ -57,6 +61,8 @@ double hit_fraction(const RenderOutput& o);
 // pixels and the cells per axis of its finest and coarsest grids (records give beam_setup_seconds
 // beside it, as a timing).
 nlohmann::json beam_json(const RenderOutput& o);
+// Which start pass ran for the primary rays: "splat", "beam" or "none".
+const char* start_pass_name(const RenderOutput& o);
 double lit_fraction(const RenderOutput& o);
 
 // FNV-1a 64 of the per-pixel hit voxel buffer ((x, y, z) or a miss marker): equal hashes

@@ -76,6 +76,8 @@ nlohmann::json beam_json(const RenderOutput& o) {
   return {{"tile", kBeamTile}, {"subtile", kBeamSubTile}, {"cells", o.beam_cells}, {"coarsest_cells", o.beam_coarsest_cells}};
 }
 
+const char* start_pass_name(const RenderOutput& o) { return o.splat ? "splat" : o.beam ? "beam" : "none"; }
+
 double hit_fraction(const RenderOutput& o) { return o.primary_rays ? double(o.hit_pixels) / double(o.primary_rays) : 0.0; }
 double lit_fraction(const RenderOutput& o) { return o.hit_pixels ? double(o.lit_pixels) / double(o.hit_pixels) : 0.0; }
 
@@ -99,7 +101,12 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   out.rgba.assign(n, 0);
   BeamGrid beam;
   BeamRays tile_rays;
-  if (req.beam) {
+  const bool splat = req.beam && req.splat;
+  SplatPass splats;
+  if (splat) {
+    splats = SplatPass(splat_camera(req.view, g, req.width, req.height), req.threads);
+    out.splat = true;
+  } else if (req.beam) {
     const auto t0 = std::chrono::steady_clock::now();
     beam = beam_grid(s);
     out.beam_setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -116,7 +123,10 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   for (int f = 0; f < std::max(1, req.frames); ++f) {
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = process_cpu_seconds();
-    if (req.beam) {
+    if (splat) {
+      splats.starts_into(s, rays, starts);
+      trace_rays_into(s, rays, req.threads, starts, out.hits);
+    } else if (req.beam) {
       beam_pixel_starts_into(beam, tile_rays, req.width, req.height, req.threads, starts);
       trace_rays_into(s, rays, req.threads, starts, out.hits);
     } else {

@@ -142,6 +142,7 @@ void check_beam_keeps_every_hit(bool gl_backend) {
           req.threads = 2;
           req.shadows = false;
           req.view = named_view(spec, cam);
+          req.splat = false;  // the CPU's beam, not its splat (splat_test.cpp)
           req.beam = false;
           const RenderOutput a = gl_backend ? render_gl(s, req) : render_cpu(s, req);
           req.beam = true;
@@ -249,6 +250,7 @@ TEST(Beam, RandomViewsOverThinGeometryKeepEveryHit) {
           req.view.eye[a] = 0.5 + r * (rng.unit() * 2 - 1);
           req.view.target[a] = rng.unit();
         }
+        req.splat = false;  // the beam, not the splat (splat_test.cpp)
         req.beam = false;
         const RenderOutput a = render_cpu(s, req);
         req.beam = true;

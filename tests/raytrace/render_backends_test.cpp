@@ -35,8 +35,21 @@ TEST(RenderBackends, GlAndCpuHitTheSameVoxelForEveryPixel) {
         req.height = 64;
         req.threads = 2;
         req.view = named_view(std::string("proc:") + scene, cam);
+        // Both with the beam pass, so that they take the same steps; the CPU's splat pass
+        // (the default there) must find the same voxels too.
+        req.splat = false;
         const RenderOutput c = render_cpu(s, req);
         const RenderOutput g = render_gl(s, req);
+        req.splat = true;
+        const RenderOutput cs = render_cpu(s, req);
+        ASSERT_TRUE(cs.splat);
+        ASSERT_FALSE(c.splat);
+        ASSERT_EQ(cs.hits.size(), g.hits.size());
+        for (size_t i = 0; i < cs.hits.size(); ++i)
+          ASSERT_NO_FATAL_FAILURE(test::expect_same_hit(cs.hits[i], g.hits[i], std::string(format_name(s.info().format)) +
+                                                                                 " splat " + scene + "/" + cam + " pixel " +
+                                                                                 std::to_string(i)));
+        EXPECT_EQ(cs.lit, g.lit) << scene << "/" << cam;
         ASSERT_EQ(c.cpu_seconds.size(), c.frame_seconds.size()) << "each CPU frame records its CPU time";
         ASSERT_EQ(c.hits.size(), g.hits.size());
         size_t hits = 0, colour_off = 0;

@@ -1,0 +1,203 @@
+#pragma once
+// The splat pass for primary rays (C++ tracer only): the structure's nodes visited front
+// to back from the eye, each projected to the pixels whose rays may enter it; a node small
+// on screen (at most kSplatPixels pixels) or at the brick level is splatted: each of
+// those pixels whose ray enters its box (enlarged by a quarter voxel) keeps the least
+// such entry time, less two voxels, as its start (ssv_trace_from). A pixel whose ray
+// passes the box shrunk by a quarter voxel is closed: no later node can give it an earlier
+// start, so a node whose pixels are all closed is skipped with its subtree.
+//
+// Why it is safe. Children are visited in the order near ^ j, j = 0..7 (near: the eye's
+// side of the node's centre on each axis). A ray from the eye crosses each mid-plane at
+// most once, from the eye's side to the other, so the set of far sides it is on only
+// grows along it: a ray that meets two nodes meets them in the visit order. A closed
+// pixel's ray really passes the interior of its closing node N (the shrunk box absorbs the
+// rounding of the float plane times, below 2^-6 voxel at 2^17 voxels), so it meets N
+// before any node visited after N: its hit voxel lies in N or in a node visited before it,
+// whose enlarged box the ray enters no later than the hit. Until it closes, a pixel keeps
+// the least entry over every node it touches. A pixel no node touched hits nothing (start
+// +inf: the walk returns a miss at once). Nodes that cannot hold a pixel's ray are only
+// skipped by a conservative rectangle (the clipped box's projection).
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "raytrace/cpu/cpu_tracer.h"
+#include "raytrace/cpu/traversal.h"
+
+namespace ssv::rt {
+
+// Of 8, 16, 32, 64 and 128, 32 gave the fastest frames on conference `center` at 8K^3 and
+// 64K^3 and the bunny `overview` at 8K^3 (raytrace/README.md): a smaller node costs more
+// visits than the walk's steps it saves, a larger one more steps.
+constexpr int kSplatPixels = 32;
+
+// Rows [y_begin, y_end) of the image: each band's pixels are its own, so bands may run on
+// threads of their own.
+template <class F>
+void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay> rays, int y_begin, int y_end,
+                SplatScratch& scratch, std::span<float> start) {
+  using T = Traversal<F>;
+  const ssv_buf_t b{s.words().data()};
+  const int levels = s.info().levels;
+  const int W = c.width, H = c.height;
+  if (W <= 0 || H <= 0 || rays.size() != size_t(W) * size_t(H) || start.size() != rays.size() || y_begin < 0 ||
+      y_end > H || y_begin >= y_end)
+    throw UsageError("splat: one ray and one start per pixel, and rows inside the image");
+  constexpr float kOpen = std::numeric_limits<float>::infinity();
+  const size_t p0 = size_t(y_begin) * W, np = size_t(y_end - y_begin) * W;
+  // The band's buffers, kept across frames by the caller (fresh pages every frame cost
+  // as much as the pass).
+  std::vector<float>& first = scratch.first;
+  std::vector<float>&ix = scratch.ix, &iy = scratch.iy, &iz = scratch.iz;
+  first.assign(np, kOpen);
+  ix.resize(np), iy.resize(np), iz.resize(np);
+  for (size_t i = 0; i < np; ++i) {
+    const SsvRay& r = rays[p0 + i];
+    if (r.ox != rays[0].ox || r.oy != rays[0].oy || r.oz != rays[0].oz) throw UsageError("splat: the rays must leave one eye");
+    ix[i] = r.ix, iy[i] = r.iy, iz[i] = r.iz;
+  }
+  std::vector<uint8_t>& closed_px = scratch.closed;
+  closed_px.assign(np, 0);
+  constexpr int kTile = 8;
+  const int tiles_x = (W + kTile - 1) / kTile;
+  const int ty_begin = y_begin / kTile, tiles_y = (y_end - 1) / kTile - ty_begin + 1;
+  std::vector<int>& open = scratch.open;
+  open.assign(size_t(tiles_x) * size_t(tiles_y), 0);
+  for (int y = y_begin; y < y_end; ++y)
+    for (int x = 0; x < W; ++x) ++open[size_t(y / kTile - ty_begin) * tiles_x + size_t(x / kTile)];
+  const float o[3] = {rays[0].ox, rays[0].oy, rays[0].oz};
+  const double* e = c.eye;
+  // Points of a pixel ray nearer than one voxel to the eye's plane lie within r_near of
+  // the eye; a box that near is projected as the whole band.
+  const double eps = 1.0, corner = std::sqrt(1 + c.th * c.th * (1 + c.aspect * c.aspect));
+  const double r_near2 = (eps * corner) * (eps * corner);
+  const double px_scale = 0.5 * W / (c.th * c.aspect), py_scale = 0.5 * H / c.th;
+  // The pixels whose rays may pass the box: its corners in front of the eye's plane and
+  // its edges' crossings of it, projected; pixel x's ray passes the image plane at x.
+  auto rect = [&](const double lo[3], const double hi[3], int& x0, int& x1, int& y0, int& y1) -> bool {
+    double dd = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double g = std::max({lo[a] - e[a], 0.0, e[a] - hi[a]});
+      dd += g * g;
+    }
+    if (dd <= r_near2) {
+      x0 = 0, x1 = W - 1, y0 = y_begin, y1 = y_end - 1;
+      return true;
+    }
+    double X[8], Y[8], Z[8];
+    const double q[3] = {lo[0] - e[0], lo[1] - e[1], lo[2] - e[2]};
+    X[0] = q[0] * c.r[0] + q[1] * c.r[1] + q[2] * c.r[2];
+    Y[0] = q[0] * c.u[0] + q[1] * c.u[1] + q[2] * c.u[2];
+    Z[0] = q[0] * c.f[0] + q[1] * c.f[1] + q[2] * c.f[2];
+    for (int a = 0; a < 3; ++a) {
+      const double w = hi[a] - lo[a];
+      const int bit = 1 << a;
+      for (int i = 0; i < bit; ++i)
+        X[i | bit] = X[i] + w * c.r[a], Y[i | bit] = Y[i] + w * c.u[a], Z[i | bit] = Z[i] + w * c.f[a];
+    }
+    double sx0 = 1e300, sx1 = -1e300, sy0 = 1e300, sy1 = -1e300;
+    bool any = false;
+    auto add = [&](double x, double y, double z) {
+      sx0 = std::min(sx0, x / z), sx1 = std::max(sx1, x / z);
+      sy0 = std::min(sy0, y / z), sy1 = std::max(sy1, y / z);
+      any = true;
+    };
+    for (int i = 0; i < 8; ++i)
+      if (Z[i] >= eps) add(X[i], Y[i], Z[i]);
+    for (int i = 0; i < 8; ++i)
+      for (int bit = 1; bit < 8; bit <<= 1) {
+        const int j = i | bit;
+        if (j == i || (Z[i] < eps) == (Z[j] < eps)) continue;
+        const double u = (eps - Z[i]) / (Z[j] - Z[i]);
+        add(X[i] + u * (X[j] - X[i]), Y[i] + u * (Y[j] - Y[i]), eps);
+      }
+    if (!any) return false;
+    const double fx0 = sx0 * px_scale + 0.5 * W - 0.5, fx1 = sx1 * px_scale + 0.5 * W - 0.5;
+    const double fy0 = 0.5 * H - sy1 * py_scale - 0.5, fy1 = 0.5 * H - sy0 * py_scale - 0.5;
+    if (fx1 < -1 || fy1 < y_begin - 1 || fx0 > W || fy0 > y_end) return false;
+    x0 = int(std::max(0.0, std::ceil(fx0 - 0.01))), x1 = int(std::min(double(W - 1), std::floor(fx1 + 0.01)));
+    y0 = int(std::max(double(y_begin), std::ceil(fy0 - 0.01))), y1 = int(std::min(double(y_end - 1), std::floor(fy1 + 0.01)));
+    return x0 <= x1 && y0 <= y1;
+  };
+  // Whether every pixel of the rectangle is closed: tile by tile by their counts of open
+  // pixels, pixel by pixel inside a tile that still has some.
+  auto closed = [&](int x0, int x1, int y0, int y1) {
+    for (int ty = y0 / kTile; ty <= y1 / kTile; ++ty)
+      for (int tx = x0 / kTile; tx <= x1 / kTile; ++tx) {
+        if (open[size_t(ty - ty_begin) * tiles_x + size_t(tx)] == 0) continue;
+        const int ya = std::max(y0, ty * kTile), yb = std::min(y1, ty * kTile + kTile - 1);
+        const int xa = std::max(x0, tx * kTile), xb = std::min(x1, tx * kTile + kTile - 1);
+        for (int y = ya; y <= yb; ++y)
+          for (int x = xa; x <= xb; ++x)
+            if (!closed_px[size_t(y - y_begin) * W + size_t(x)]) return false;
+      }
+    return true;
+  };
+  auto fill = [&](const double lo[3], const double hi[3], int x0, int x1, int y0, int y1) {
+    float elo[3], ehi[3], slo[3], shi[3];  // the enlarged and shrunk planes, less the origin
+    for (int a = 0; a < 3; ++a) {
+      elo[a] = float(lo[a] - 0.25) - o[a], ehi[a] = float(hi[a] + 0.25) - o[a];
+      slo[a] = float(lo[a] + 0.25) - o[a], shi[a] = float(hi[a] - 0.25) - o[a];
+    }
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const size_t p = size_t(y - y_begin) * W + size_t(x);
+        if (closed_px[p]) continue;
+        const float inv[3] = {ix[p], iy[p], iz[p]};
+        float tn = 0, tf = kOpen, sn = 0, sf = kOpen;
+        bool miss = false, inside = true;
+        for (int a = 0; a < 3; ++a) {
+          if (std::isinf(inv[a])) {  // no motion on this axis: inside its slab or never
+            if (elo[a] > 0 || ehi[a] < 0) miss = true;
+            if (!(slo[a] < 0 && shi[a] > 0)) inside = false;
+            continue;
+          }
+          const float t1 = elo[a] * inv[a], t2 = ehi[a] * inv[a];
+          tn = std::max(tn, std::min(t1, t2));
+          tf = std::min(tf, std::max(t1, t2));
+          const float u1 = slo[a] * inv[a], u2 = shi[a] * inv[a];
+          sn = std::max(sn, std::min(u1, u2));
+          sf = std::min(sf, std::max(u1, u2));
+        }
+        if (miss || !(tn <= tf)) continue;
+        first[p] = std::min(first[p], tn);
+        if (inside && sn < sf) {
+          closed_px[p] = 1;
+          --open[size_t(y / kTile - ty_begin) * tiles_x + size_t(x / kTile)];
+        }
+      }
+  };
+  const int finest = levels - 2;
+  auto visit = [&](auto&& self, int d, ssv_uint node, ssv_uint state, uint32_t x, uint32_t y, uint32_t z) -> void {
+    const double side = std::ldexp(1.0, levels - d);
+    const double lo[3] = {x * side, y * side, z * side};
+    const double hi[3] = {lo[0] + side, lo[1] + side, lo[2] + side};
+    // The rectangle of the box a little larger than the one filled, for its rounding.
+    const double rlo[3] = {lo[0] - 0.3, lo[1] - 0.3, lo[2] - 0.3}, rhi[3] = {hi[0] + 0.3, hi[1] + 0.3, hi[2] + 0.3};
+    int x0, x1, y0, y1;
+    if (!rect(rlo, rhi, x0, x1, y0, y1) || closed(x0, x1, y0, y1)) return;
+    if (d == finest || (x1 - x0 + 1) * (y1 - y0 + 1) <= kSplatPixels) return fill(lo, hi, x0, x1, y0, y1);
+    const double half = 0.5 * side;
+    const ssv_uint near = (e[0] >= lo[0] + half ? 1u : 0u) | (e[1] >= lo[1] + half ? 2u : 0u) | (e[2] >= lo[2] + half ? 4u : 0u);
+    for (ssv_uint j = 0; j < 8; ++j) {
+      const ssv_uint a = near ^ j;
+      const ssv_uint slot = T::slot_of(state, a);
+      if (!F::has_child(b, ssv_uint(d), node, slot)) continue;
+      ssv_uint tag;
+      const ssv_uint child = F::child(b, ssv_uint(d), node, slot, tag);
+      self(self, d + 1, child, T::compose(state, tag), 2 * x + (a & 1), 2 * y + (a >> 1 & 1), 2 * z + (a >> 2));
+    }
+  };
+  visit(visit, 0, F::root(b), T::compose(0, F::root_tag(b)), 0, 0, 0);
+  // Two voxels along the ray's major axis before the entry, as the beam pass keeps.
+  for (size_t i = 0; i < np; ++i) {
+    const float margin = 2.0f * std::min(std::fabs(ix[i]), std::min(std::fabs(iy[i]), std::fabs(iz[i])));
+    start[p0 + i] = first[i] == kOpen ? kOpen : std::max(0.0f, first[i] - margin);
+  }
+}
+
+}  // namespace ssv::rt
