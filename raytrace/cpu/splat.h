@@ -183,14 +183,9 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     if (d == finest || (x1 - x0 + 1) * (y1 - y0 + 1) <= kSplatPixels) return fill(lo, hi, x0, x1, y0, y1);
     const double half = 0.5 * side;
     const ssv_uint near = (e[0] >= lo[0] + half ? 1u : 0u) | (e[1] >= lo[1] + half ? 2u : 0u) | (e[2] >= lo[2] + half ? 4u : 0u);
-    for (ssv_uint j = 0; j < 8; ++j) {
-      const ssv_uint a = near ^ j;
-      const ssv_uint slot = T::slot_of(state, a);
-      if (!F::has_child(b, ssv_uint(d), node, slot)) continue;
-      ssv_uint tag;
-      const ssv_uint child = F::child(b, ssv_uint(d), node, slot, tag);
-      self(self, d + 1, child, T::compose(state, tag), 2 * x + (a & 1), 2 * y + (a >> 1 & 1), 2 * z + (a >> 2));
-    }
+    for_each_child<F>(b, d, node, state, near, [&](ssv_uint a, ssv_uint child, ssv_uint cs) {
+      self(self, d + 1, child, cs, 2 * x + (a & 1), 2 * y + (a >> 1 & 1), 2 * z + (a >> 2));
+    });
   };
   visit(visit, 0, F::root(b), T::compose(0, F::root_tag(b)), 0, 0, 0);
   // Two voxels along the ray's major axis before the entry, as the beam pass keeps.

@@ -58,6 +58,21 @@ struct Traversal {
 #undef FMT_SLOT
 };
 
+// fn(a, child, state) for each present child of `node` (depth d, seen through `state`)
+// in the order order ^ j, j = 0..7, a being its actual slot and state the child's.
+template <class F, class Fn>
+void for_each_child(const ssv_buf_t& b, int d, ssv_uint node, ssv_uint state, ssv_uint order, Fn&& fn) {
+  using T = Traversal<F>;
+  for (ssv_uint j = 0; j < 8; ++j) {
+    const ssv_uint a = order ^ j;
+    const ssv_uint slot = T::slot_of(state, a);
+    if (!F::has_child(b, ssv_uint(d), node, slot)) continue;
+    ssv_uint tag;
+    const ssv_uint child = F::child(b, ssv_uint(d), node, slot, tag);
+    fn(a, child, T::compose(state, tag));
+  }
+}
+
 // The non-empty nodes at `depth` of the structure, through the same format interface
 // and transforms as the walk, marked with their 26 neighbours in beam.h's bitmap.
 template <class F>
@@ -78,13 +93,9 @@ std::vector<uint32_t> coarse_occupancy(const Structure& s, int depth) {
   };
   auto visit = [&](auto&& self, int d, ssv_uint node, ssv_uint state, uint32_t x, uint32_t y, uint32_t z) -> void {
     if (d == depth) return mark(x, y, z);
-    for (ssv_uint a = 0; a < 8; ++a) {
-      const ssv_uint slot = T::slot_of(state, a);
-      if (!F::has_child(b, ssv_uint(d), node, slot)) continue;
-      ssv_uint tag;
-      const ssv_uint child = F::child(b, ssv_uint(d), node, slot, tag);
-      self(self, d + 1, child, T::compose(state, tag), 2 * x + (a & 1), 2 * y + (a >> 1 & 1), 2 * z + (a >> 2));
-    }
+    for_each_child<F>(b, d, node, state, 0, [&](ssv_uint a, ssv_uint child, ssv_uint cs) {
+      self(self, d + 1, child, cs, 2 * x + (a & 1), 2 * y + (a >> 1 & 1), 2 * z + (a >> 2));
+    });
   };
   visit(visit, 0, F::root(b), T::compose(0, F::root_tag(b)), 0, 0, 0);
   return bits;
