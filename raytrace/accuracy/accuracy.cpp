@@ -143,27 +143,11 @@ AccuracyResult measure_accuracy(const Structure& s, const EmbreeScene& mesh, dou
   r.rays = rays.size();
   std::vector<SsvHit> hits(rays.size());  // kept across frames, as mesh_t is for Embree
   std::vector<float> mesh_t(rays.size());
-  BeamGrid beam;
-  BeamRays tile_rays;
-  const bool splat = req.beam && req.splat;
-  SplatPass splats;
-  if (splat) splats = SplatPass(splat_camera(req.view, s.info().grid, req.width, req.height), threads);
-  if (req.beam && !splat) {
-    beam = beam_grid(s);
-    tile_rays = beam_rays(req.view, s.info().grid, req.width, req.height, beam.side);
-  }
-  std::vector<float> starts(req.beam ? rays.size() : 0);
+  PrimaryTrace primary(s, req.view, req.width, req.height, threads, req.beam, req.splat);
+  r.start_pass = primary.start_pass_name();
   for (int f = 0; f < std::max(1, req.frames); ++f) {
     auto t = Clock::now();
-    if (splat) {
-      splats.starts_into(s, rays, starts);
-      trace_rays_into(s, rays, threads, starts, hits);
-    } else if (req.beam) {
-      beam_pixel_starts_into(beam, tile_rays, req.width, req.height, threads, starts);
-      trace_rays_into(s, rays, threads, starts, hits);
-    } else {
-      trace_rays_into(s, rays, threads, {}, hits);
-    }
+    primary.trace_into(s, rays, hits);
     r.voxel_frame_seconds.push_back(seconds_since(t));
     t = Clock::now();
     mesh.intersect(rays, mesh_t, threads, size_t(req.width), req.embree_mode);
@@ -251,8 +235,8 @@ nlohmann::json accuracy_json(const std::string& scene, const AccuracyLevel& leve
           {"voxel_over_mesh_time", r.time_ratio()},
           {"voxel_rays_per_second", r.voxel_rays_per_second()},
           {"mesh_rays_per_second", r.mesh_rays_per_second()},
-          {"voxel_tracer", !req.beam ? "C++ reference tracer" : req.splat ? "C++ reference tracer, splat pass" : "C++ reference tracer, beam pass"},
-          {"start_pass", !req.beam ? "none" : req.splat ? "splat" : "beam"},
+          {"voxel_tracer", r.start_pass == "none" ? std::string("C++ reference tracer") : "C++ reference tracer, " + r.start_pass + " pass"},
+          {"start_pass", r.start_pass},
           {"mesh_tracer", EmbreeScene::version() + " (" + embree_mode_name(req.embree_mode) + ", robust)"},
           {"max_iterations", r.max_iterations},
           {"bound_reached", r.bound_reached},

@@ -1,6 +1,7 @@
 #include "raytrace/render/camera.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -223,6 +224,26 @@ SplatCamera splat_camera(const View& v, const GridSpec& g, int width, int height
   s.th = c.th, s.aspect = c.aspect;
   s.width = width, s.height = height;
   return s;
+}
+
+PrimaryTrace::PrimaryTrace(const Structure& s, const View& v, int width, int height, int threads, bool start_pass,
+                           bool splat)
+    : width_(width), height_(height), threads_(threads), beam_on_(start_pass && !splat), splat_(start_pass && splat) {
+  const GridSpec& g = s.info().grid;
+  if (splat_) splats_ = SplatPass(splat_camera(v, g, width, height), threads);
+  if (beam_on_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    beam_ = ssv::beam_grid(s);
+    beam_setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    tile_rays_ = beam_rays(v, g, width, height, beam_.side);
+  }
+  if (start_pass) starts_.resize(size_t(width) * size_t(height));
+}
+
+void PrimaryTrace::trace_into(const Structure& s, std::span<const SsvRay> rays, std::span<SsvHit> out) {
+  if (splat_) splats_.starts_into(s, rays, starts_);
+  if (beam_on_) beam_pixel_starts_into(beam_, tile_rays_, width_, height_, threads_, starts_);
+  trace_rays_into(s, rays, threads_, starts_, out);
 }
 
 BeamTiles beam_tiles(int width, int height, int tile) {

@@ -60,6 +60,29 @@ BeamRays beam_rays(const View& v, const GridSpec& g, int width, int height, floa
 void beam_pixel_starts_into(const BeamGrid& g, const BeamRays& r, int width, int height, int threads, std::span<float> out);
 // The camera of primary_rays as the splat pass (raytrace/cpu/splat.h) projects with.
 SplatCamera splat_camera(const View& v, const GridSpec& g, int width, int height);
+// A view's primary rays traced frame after frame from one start pass, chosen once
+// (render_cpu and accuracy): the splat when `splat`, else the beam (its pyramid built
+// here, timed apart), or none when `start_pass` is false.
+class PrimaryTrace {
+ public:
+  PrimaryTrace(const Structure& s, const View& v, int width, int height, int threads, bool start_pass, bool splat);
+  // One frame: the pass's starts, then the walk of every ray of primary_rays(v, ...).
+  void trace_into(const Structure& s, std::span<const SsvRay> rays, std::span<SsvHit> out);
+  bool splat() const { return splat_; }
+  bool beam() const { return beam_on_; }
+  const char* start_pass_name() const { return splat_ ? "splat" : beam_on_ ? "beam" : "none"; }
+  const BeamGrid& beam_grid() const { return beam_; }
+  double beam_setup_seconds() const { return beam_setup_seconds_; }
+
+ private:
+  int width_, height_, threads_;
+  bool beam_on_, splat_;
+  SplatPass splats_;
+  BeamGrid beam_;
+  BeamRays tile_rays_;
+  double beam_setup_seconds_ = 0;
+  std::vector<float> starts_;  // kept across frames
+};
 // The camera origin and light position in grid space.
 std::array<float, 3> view_origin_grid(const View& v, const GridSpec& g);
 std::array<float, 3> view_light_grid(const View& v, const GridSpec& g);

@@ -99,39 +99,22 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   std::vector<SsvRay> shadow;
   std::vector<uint32_t> shadow_pixel;
   out.rgba.assign(n, 0);
-  BeamGrid beam;
-  BeamRays tile_rays;
-  const bool splat = req.beam && req.splat;
-  SplatPass splats;
-  if (splat) {
-    splats = SplatPass(splat_camera(req.view, g, req.width, req.height), req.threads);
-    out.splat = true;
-  } else if (req.beam) {
-    const auto t0 = std::chrono::steady_clock::now();
-    beam = beam_grid(s);
-    out.beam_setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    tile_rays = beam_rays(req.view, g, req.width, req.height, beam.side);
-    out.beam = true;
-    out.beam_cells = beam.m;
-    out.beam_coarsest_cells = 1u << beam.first;
+  PrimaryTrace primary(s, req.view, req.width, req.height, req.threads, req.beam, req.splat);
+  out.splat = primary.splat();
+  out.beam = primary.beam();
+  if (out.beam) {
+    out.beam_setup_seconds = primary.beam_setup_seconds();
+    out.beam_cells = primary.beam_grid().m;
+    out.beam_coarsest_cells = 1u << primary.beam_grid().first;
   }
   // The result buffers outlive the frames, as a renderer's would: only the first frame
   // pays for their pages.
   out.hits.resize(n);
   std::vector<SsvHit> sh;
-  std::vector<float> starts(req.beam ? n : 0);
   for (int f = 0; f < std::max(1, req.frames); ++f) {
     const auto start = std::chrono::steady_clock::now();
     const double cpu_start = process_cpu_seconds();
-    if (splat) {
-      splats.starts_into(s, rays, starts);
-      trace_rays_into(s, rays, req.threads, starts, out.hits);
-    } else if (req.beam) {
-      beam_pixel_starts_into(beam, tile_rays, req.width, req.height, req.threads, starts);
-      trace_rays_into(s, rays, req.threads, starts, out.hits);
-    } else {
-      trace_rays_into(s, rays, req.threads, {}, out.hits);
-    }
+    primary.trace_into(s, rays, out.hits);
     shadow.clear();
     shadow_pixel.clear();
     for (size_t i = 0; i < n; ++i) {
