@@ -3,21 +3,26 @@
 // to back from the eye, each projected to the pixels whose rays may enter it; a node small
 // on screen (at most kSplatPixels pixels) or at the brick level is splatted: each of
 // those pixels whose ray enters its box (enlarged by a quarter voxel) keeps the least
-// such entry time, less two voxels, as its start (ssv_trace_from). A pixel whose ray
-// passes the box shrunk by a quarter voxel is closed: no later node can give it an earlier
-// start, so a node whose pixels are all closed is skipped with its subtree.
+// such entry time, less two voxels, as its start (ssv_trace_from). The box splatted is
+// that of the node's present children (of a brick, its non-empty 2^3 blocks): it holds
+// all the node holds and lies inside the node, so what follows holds for it as for the
+// node's, and rays start nearer their hit (conference 8K^3 `center`: 6.5 iterations a
+// primary ray instead of 8.9). A pixel whose ray passes the box shrunk by a quarter voxel
+// is closed: no later node can give it an earlier start, so a node whose pixels are all
+// closed is skipped with its subtree.
 //
 // Why it is safe. Children are visited in the order near ^ j, j = 0..7 (near: the eye's
 // side of the node's centre on each axis). A ray from the eye crosses each mid-plane at
 // most once, from the eye's side to the other, so the set of far sides it is on only
 // grows along it: a ray that meets two nodes meets them in the visit order. A closed
-// pixel's ray really passes the interior of its closing node N (the shrunk box absorbs the
-// rounding of the float plane times, below 2^-6 voxel at 2^17 voxels), so it meets N
-// before any node visited after N: its hit voxel lies in N or in a node visited before it,
-// whose enlarged box the ray enters no later than the hit. Until it closes, a pixel keeps
-// the least entry over every node it touches. A pixel no node touched hits nothing (start
-// +inf: the walk returns a miss at once). Nodes that cannot hold a pixel's ray are only
-// skipped by a conservative rectangle (the clipped box's projection).
+// pixel's ray really passes the interior of its closing box, inside node N (the shrunk box
+// absorbs the rounding of the float plane times, below 2^-6 voxel at 2^17 voxels), so it
+// meets N before any node visited after N: a hit in such a node comes after the entry the
+// pixel keeps. A hit in a node visited before N lies in a splatted box whose enlarged box
+// the ray enters no later than the hit, and until it closes a pixel keeps the least entry
+// over every box it touches. A pixel no box touched hits nothing (start +inf: the walk
+// returns a miss at once). Nodes that cannot hold a pixel's ray are only skipped by a
+// conservative rectangle (the clipped box's projection).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -172,6 +177,18 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
       }
   };
   const int finest = levels - 2;
+  // The actual slots of the node's present children; of a brick, of its non-empty 2^3 blocks.
+  auto present = [&](int d, ssv_uint node, ssv_uint state) {
+    ssv_uint lo = 0, hi = 0, occ = 0;
+    if (d == finest) F::leaf(b, node, lo, hi);
+    for (ssv_uint k = 0; k < 8; ++k) {
+      const ssv_uint sk = T::slot_of(state, k);
+      const bool on = d == finest ? (((sk < 4u ? lo : hi) >> (8u * (sk & 3u))) & 0xFFu) != 0u
+                                  : F::has_child(b, ssv_uint(d), node, sk) != 0u;
+      occ |= ssv_uint(on) << k;
+    }
+    return occ;
+  };
   auto visit = [&](auto&& self, int d, ssv_uint node, ssv_uint state, uint32_t x, uint32_t y, uint32_t z) -> void {
     const double side = std::ldexp(1.0, levels - d);
     const double lo[3] = {x * side, y * side, z * side};
@@ -180,8 +197,17 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     const double rlo[3] = {lo[0] - 0.3, lo[1] - 0.3, lo[2] - 0.3}, rhi[3] = {hi[0] + 0.3, hi[1] + 0.3, hi[2] + 0.3};
     int x0, x1, y0, y1;
     if (!rect(rlo, rhi, x0, x1, y0, y1) || closed(x0, x1, y0, y1)) return;
-    if (d == finest || (x1 - x0 + 1) * (y1 - y0 + 1) <= kSplatPixels) return fill(lo, hi, x0, x1, y0, y1);
     const double half = 0.5 * side;
+    if (d == finest || (x1 - x0 + 1) * (y1 - y0 + 1) <= kSplatPixels) {
+      const ssv_uint occ = present(d, node, state);
+      double plo[3], phi[3];
+      for (int a = 0; a < 3; ++a) {
+        const ssv_uint low = a == 0 ? 0x55u : (a == 1 ? 0x33u : 0x0Fu);  // slots on the low side of axis a
+        plo[a] = (occ & low) != 0u ? lo[a] : lo[a] + half;
+        phi[a] = (occ & ~low) != 0u ? hi[a] : hi[a] - half;
+      }
+      return fill(plo, phi, x0, x1, y0, y1);
+    }
     const ssv_uint near = (e[0] >= lo[0] + half ? 1u : 0u) | (e[1] >= lo[1] + half ? 2u : 0u) | (e[2] >= lo[2] + half ? 4u : 0u);
     for_each_child<F>(b, d, node, state, near, [&](ssv_uint a, ssv_uint child, ssv_uint cs) {
       self(self, d + 1, child, cs, 2 * x + (a & 1), 2 * y + (a >> 1 & 1), 2 * z + (a >> 2));
