@@ -214,11 +214,9 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     });
   };
   visit(visit, 0, F::root(b), T::compose(0, F::root_tag(b)), 0, 0, 0);
-  // Two voxels along the ray's major axis before the entry, as the beam pass keeps.
-  for (size_t i = 0; i < np; ++i) {
-    const float margin = 2.0f * std::min(std::fabs(ix[i]), std::min(std::fabs(iy[i]), std::fabs(iz[i])));
-    start[p0 + i] = first[i] == kOpen ? kOpen : std::max(0.0f, first[i] - margin);
-  }
+  // The beam pass's margin before the entry (beam.h).
+  for (size_t i = 0; i < np; ++i)
+    start[p0 + i] = first[i] == kOpen ? kOpen : std::max(0.0f, first[i] - Beam::ssv_start_margin(rays[p0 + i]));
 }
 
 }  // namespace ssv::rt

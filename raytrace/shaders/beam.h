@@ -40,6 +40,13 @@ SSV_TFUNC uint ssv_beam_marked(uint base, uint k, int x, int y, int z) {
   return (SSV_BEAM_OCC(base + (i >> 5u)) >> (i & 31u)) & 1u;
 }
 
+/* Two voxels along the ray's major axis, in t: what a start time keeps before the first
+   voxel it may hit, for the rounding of the times it came from (the beam's cell walk here,
+   the C++ splat pass's box entries). */
+SSV_TFUNC float ssv_start_margin(SsvRay r) {
+  return 2.0 * min(abs(r.ix), min(abs(r.iy), abs(r.iz)));
+}
+
 /* A time before which no ray of the tile hits a voxel: its start time. side_max: s_kmax;
    t0: a time before which its rays are already known to hit nothing (the start of the
    tile a sub-tile lies in: its rays are some of that tile's), or 0. */
@@ -56,8 +63,7 @@ SSV_TFUNC float ssv_beam(SsvRay r, uint kmin, uint kmax, float side_max, float t
   o[0] = r.ox; o[1] = r.oy; o[2] = r.oz;
   d[0] = r.dx; d[1] = r.dy; d[2] = r.dz;
   inv[0] = r.ix; inv[1] = r.iy; inv[2] = r.iz;
-  /* Two voxels along the ray's major axis, in t. */
-  float margin = 2.0 * min(abs(inv[0]), min(abs(inv[1]), abs(inv[2])));
+  float margin = ssv_start_margin(r);
   /* Powers of two: exact. */
   float up = float(1u << (kmax - kmin));
   uint k = kmin;
