@@ -179,14 +179,16 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
   const int finest = levels - 2;
   // The actual slots of the node's present children; of a brick, of its non-empty 2^3 blocks.
   auto present = [&](int d, ssv_uint node, ssv_uint state) {
-    ssv_uint lo = 0, hi = 0, occ = 0;
-    if (d == finest) F::leaf(b, node, lo, hi);
-    for (ssv_uint k = 0; k < 8; ++k) {
-      const ssv_uint sk = T::slot_of(state, k);
-      const bool on = d == finest ? (((sk < 4u ? lo : hi) >> (8u * (sk & 3u))) & 0xFFu) != 0u
-                                  : F::has_child(b, ssv_uint(d), node, sk) != 0u;
-      occ |= ssv_uint(on) << k;
+    ssv_uint stored = 0;  // by stored slot
+    if (d == finest) {
+      ssv_uint lo, hi;
+      F::leaf(b, node, lo, hi);
+      for (ssv_uint k = 0; k < 8; ++k) stored |= ssv_uint((((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu) != 0u) << k;
+    } else {
+      stored = F::child_mask(b, ssv_uint(d), node);
     }
+    ssv_uint occ = 0;
+    for (ssv_uint k = 0; k < 8; ++k) occ |= ((stored >> T::slot_of(state, k)) & 1u) << k;
     return occ;
   };
   auto visit = [&](auto&& self, int d, ssv_uint node, ssv_uint state, uint32_t x, uint32_t y, uint32_t z) -> void {
