@@ -115,7 +115,11 @@ std::pair<std::string, std::string> unzip_single_mesh(const std::string& in, con
   zip_file_t* zf = zip_fopen_index(za, index, 0);
   if (!zf) fail(where, "zip entry '" + name + "': " + zip_strerror(za));
   std::string out;
-  if (st.valid & ZIP_STAT_SIZE) out.reserve(size_t(std::min<zip_uint64_t>(st.size, zip_uint64_t(1) << 34)));
+  // The declared size is reserved only where deflate could reach it from the archive's
+  // bytes (at most about 1032:1), as gunzip trusts its trailer: a corrupt header must not
+  // reserve gigabytes (fuzz_zip found a 2 GB one in a few hundred bytes).
+  if ((st.valid & ZIP_STAT_SIZE) && st.size / 1100 <= in.size())
+    out.reserve(size_t(std::min<zip_uint64_t>(st.size, zip_uint64_t(1) << 34)));
   char buf[1 << 16];
   for (;;) {
     const zip_int64_t got = zip_fread(zf, buf, sizeof buf);
