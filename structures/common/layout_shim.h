@@ -21,6 +21,7 @@
 #define ssv_uint uint
 #define SSV_BUF uint
 #define ssv_popcount(x) uint(bitCount(x))
+#define ssv_findlsb(x) uint(findLSB(x))
 #ifdef SSV_WORDS
 /* A structure split over several storage buffers: the program defines SSV_WORDS(i). */
 SSV_FUNC ssv_uint ssv_read32(SSV_BUF buf, ssv_uint i) { return SSV_WORDS(i); }
@@ -40,6 +41,7 @@ struct ssv_buf_t {
 #define SSV_FUNC inline __attribute__((always_inline))
 #define SSV_OUT(T) T&
 #define ssv_popcount(x) ssv_uint(__builtin_popcount(x))
+#define ssv_findlsb(x) ssv_uint(__builtin_ctz(x))  /* x != 0 */
 SSV_FUNC ssv_uint ssv_read32(SSV_BUF buf, ssv_uint i) { return buf.words[i]; }
 #endif
 

@@ -73,8 +73,9 @@ SSV_FUNC void svdag_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SSV_O
   ssv_uint w0 = 0u;
   ssv_uint w1 = 0u;
   ssv_uint p = node + 1u;
-  for (ssv_uint s = 0u; s < 8u; ++s) {
-    if (((header >> s) & 1u) == 0u) continue;
+  /* The present slots only, lowest first: their pointers are stored in that order. */
+  for (ssv_uint m = header & 0xFFu; m != 0u; m = m & (m - 1u)) {
+    ssv_uint s = ssv_findlsb(m);
     ssv_uint g = ssv_reflect8(ssv_read32(buf, ssv_read32(buf, p)) & 0xFFu, (header >> (8u + 3u * s)) & 7u);
     p = p + 1u;
     if (s < 4u)
