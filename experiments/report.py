@@ -510,6 +510,12 @@ class Report:
              lambda a, b: v(a, b, "ssvdag"), "bytes"),
             ("ordering: ESVDAG refs-per-word / refs bytes", lambda a, b: v(a, b, "esvdag", ordering="refs-per-word"),
              lambda a, b: v(a, b, "esvdag"), "bytes"),
+            # The structures past the paper's, one step each (structures/*/: `ssvdag formats`).
+            ("symmetry group: cube48 (48 symmetries) / SSVDAG (8 reflections) bytes", lambda a, b: v(a, b, "cube48"),
+             lambda a, b: v(a, b, "ssvdag"), "bytes"),
+            ("pointer coding: cube48pt (by frequency) / cube48 bytes", lambda a, b: v(a, b, "cube48pt"),
+             lambda a, b: v(a, b, "cube48"), "bytes"),
+            ("translations: cube48tr / cube48pt bytes", lambda a, b: v(a, b, "cube48tr"), lambda a, b: v(a, b, "cube48pt"), "bytes"),
         ] + [(f"root placement: {PAPER_NAME.get(s, s)} low-corner / centred bytes",
               lambda a, b, s=s: v(a, b, s, placement="low-corner"), lambda a, b, s=s: v(a, b, s), "bytes")
              for s in sorted({k[2] for k in variants if k[7] != "centred"}, key=sort_struct)]

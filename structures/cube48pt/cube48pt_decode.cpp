@@ -23,7 +23,13 @@ void validate(const Structure& s) {
   const ssv_buf_t b{w.data()};
   if (n < 1 || w.size() < 3 + 4 * uint64_t(n) || w[0] != uint32_t(n)) bad("level index does not match the header");
   const bool rel = (w[1] & CUBE48PT_FLAG_RELATIVE) != 0;
-  if ((w[1] & ~CUBE48PT_FLAG_RELATIVE) >= cube48::kCount) bad("bad root transform or flags");
+  const bool aliases = (w[1] & CUBE48PT_FLAG_ALIASES) != 0;
+  if ((w[1] & ~(CUBE48PT_FLAG_RELATIVE | CUBE48PT_FLAG_ALIASES)) >= cube48::kCount) bad("bad root transform or flags");
+  // Aliases (cube48tr) sit at level A = L-3, their number in the brick level's d2.
+  const int A = leaf - 1;
+  if (aliases && A < 0) bad("aliases without a level above the bricks");
+  const uint64_t na = aliases ? cube48pt_widths(b, ssv_uint(leaf)) : 0;
+  uint64_t alias0 = 0, alias_rec = 0;  // absolute position of level A's first alias; record bits
   // The last word is the zero word that two-word reads may touch.
   const uint64_t end = 32 * (uint64_t(w.size()) - 1);
   // Per level: absolute bit positions of its nodes (d0) and table (d1); the word its
@@ -42,27 +48,36 @@ void validate(const Structure& s) {
     if (d0[size_t(l)] != expect || d1[size_t(l)] < d0[size_t(l)])
       bad("level " + std::to_string(l) + " does not follow the one before");
     if (l == leaf) {
-      if (widths != 0 || entries != 0) bad("brick level with a pointer code");
+      if ((!aliases && widths != 0) || entries != 0) bad("brick level with a pointer code");
       if ((d1[size_t(l)] - d0[size_t(l)]) % 64 || d1[size_t(l)] != end) bad("brick level does not end the buffer");
       break;
     }
     const uint64_t w0 = widths & 31u, w1 = widths >> 5 & 31u, r = cube48pt_delta_bits(widths), o = cube48pt_offset_bits(widths);
     const bool runs = cube48pt_has_runs(widths);
-    if (widths >> 23 || o < 1 || o > 32 || w0 > w1 || w1 >= 6 + o || (runs ? r > o : r > 31 || r < w1 || r >= 6 + o))
+    const uint64_t a = cube48pt_alias_bits(widths);
+    if (aliases && l == A ? (widths >> 29 || a < 1 || a > 32) : widths >> 23 != 0) bad("bad alias width at level " + std::to_string(l));
+    if (o < 1 || o > 32 || w0 > w1 || w1 >= 6 + o || (runs ? r > o : r > 31 || r < w1 || r >= 6 + o))
       bad("bad pointer widths at level " + std::to_string(l));
     if (entries > (uint64_t(1) << w0) + (uint64_t(1) << w1) + (runs ? 0 : uint64_t(1) << r))
       bad("table of level " + std::to_string(l) + " overflows its classes");
     entry[size_t(l)] = 6 + o;
     expect = d1[size_t(l)] + entries * entry[size_t(l)];
+    if (aliases && l == A) {
+      alias0 = expect;
+      alias_rec = 20 + a;
+      expect += na * alias_rec;
+    }
     if (expect > end || (rel && expect - d0[size_t(l)] + 32 > 0xFFFFFFFFull))
       bad("table of level " + std::to_string(l) + " runs past the buffer");
   }
   if (w.back() != 0) bad("missing end word");
   const uint64_t bricks = (d1[size_t(leaf)] - d0[size_t(leaf)]) / 64;
+  if (aliases && uint64_t(cube48pt_table_start(b, ssv_uint(leaf))) + 8 * na > 0xFFFFFFFFull) bad("aliases past 32-bit virtual brick ids");
   std::vector<bool> seen(size_t(end), false);
   std::vector<uint64_t> count(static_cast<size_t>(n), 0);
   // Nodes by (level, position in the level's frame); `seen` by absolute bit.
   std::vector<std::pair<ssv_uint, int>> todo{{first[0], 0}};
+  uint64_t reached_aliases = 0;  // the encoder writes no alias that nothing points to
   while (!todo.empty()) {
     auto [node, l] = todo.back();
     todo.pop_back();
@@ -75,6 +90,18 @@ void validate(const Structure& s) {
     const std::string at = " at bit " + std::to_string(abs);
     if (l == leaf) {
       if (w[size_t(abs / 32)] == 0 && w[size_t(abs / 32) + 1] == 0) bad("empty brick" + at);
+      continue;
+    }
+    if (aliases && l == A && abs >= alias0) {
+      if ((abs - alias0) % alias_rec || (abs - alias0) / alias_rec >= na) bad("pointer into an alias record" + at);
+      const ssv_uint a = ssv_uint(alias_rec - 20);
+      const ssv_uint target = cube48pt_bits(b, bw, node + 8u, a);
+      const ssv_uint u = cube48pt_bits(b, bw, node + 8u + a, 12u);
+      if (!cube48pt_child_mask(b, ssv_uint(l), node)) bad("empty alias" + at);
+      if (32 * uint64_t(bw) + first[size_t(l)] + target >= d1[size_t(l)]) bad("alias of no node" + at);
+      if ((u & 15u) == 15u || (u >> 4 & 15u) == 15u || (u >> 8) == 15u) bad("alias shift out of range" + at);
+      todo.push_back({first[size_t(l)] + target, l});
+      ++reached_aliases;
       continue;
     }
     const uint64_t hi = d1[size_t(l)];
@@ -112,12 +139,13 @@ void validate(const Structure& s) {
         offset = cube48pt_bits(b, bw, p + 6u, ssv_uint(entry[size_t(l)] - 6));
         if (cube48pt_bits(b, bw, p, 6u) >= cube48::kCount) bad("bad transform" + at);
       }
-      const uint64_t units = l + 1 == leaf ? bricks : d1[size_t(l) + 1] - d0[size_t(l) + 1];
+      const uint64_t units = l + 1 == leaf ? bricks : (aliases && l + 1 == A ? alias0 + na * alias_rec : d1[size_t(l) + 1]) - d0[size_t(l) + 1];
       if (offset >= units) bad("pointer past level " + std::to_string(l + 1) + at);
       ssv_uint tag = 0;
       todo.push_back({cube48pt_child(b, ssv_uint(l), node, slot, tag), l + 1});
     }
   }
+  if (reached_aliases != na) bad(std::to_string(na) + " aliases recorded, " + std::to_string(reached_aliases) + " reached");
   for (int l = 0; l < n; ++l)
     if (count[size_t(l)] != info.nodes_per_level[size_t(l)])
       bad("level " + std::to_string(l) + " holds " + std::to_string(count[size_t(l)]) + " nodes, header says " +

@@ -17,9 +17,9 @@ namespace {
 using cube48::Dag;
 using cube48::Level;
 
-// The 4^3 brick of node `id` of level L-2: byte s is its child at slot s, that 2^3 grid
-// seen through the pointer's transform.
-uint64_t brick_of(const Dag& dag, uint32_t id) {
+}  // namespace
+
+uint64_t brick_bits(const Dag& dag, uint32_t id) {
   const size_t L = dag.levels.size();
   const Level& lv = dag.levels[L - 2];
   const Level& grids = dag.levels[L - 1];
@@ -32,6 +32,8 @@ uint64_t brick_of(const Dag& dag, uint32_t id) {
   }
   return bits;
 }
+
+namespace {
 
 // A level's distinct (child, transform) pairs: keys sorted (child << 6 | transform), and
 // each one's table position when they are ranked most referenced first, ties by key; and
@@ -165,11 +167,22 @@ unsigned choose_delta_bits(const std::vector<uint64_t>& deltas, unsigned offset_
   return best;
 }
 
-Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
+namespace {
+
+Structure encode_impl(Dag dag, const EncodeInput& in, bool coded, bool relative, const Aliases* al, Format format) {
   const int L = int(dag.levels.size());
   if (L < 2) throw UsageError("cube48pt: at least 2 levels");
   const int leaf = L - 2, n = L - 1;
   const uint64_t bricks = dag.levels[size_t(leaf)].size();
+  // Aliases at level A = L-3: ids al->first and up of it; not owned, nor their targets.
+  const int A = leaf - 1;
+  if (A < 0) al = nullptr;  // no level above the bricks: a plain cube48pt buffer
+  const uint64_t na = al ? al->size() : 0;
+  if (al && (A < 0 || al->first + na != dag.levels[size_t(A)].size() || al->fixed.size() != al->first))
+    throw Error("cube48pt: aliases do not match level L-3 of the graph");
+  auto is_alias = [&](int l, uint32_t id) { return al && l == A && id >= al->first; };
+  auto is_fixed = [&](int l, uint32_t id) { return al && l == A && (id >= al->first || al->fixed[id]); };
+  unsigned alias_bits = 0;  // a: the width of an alias's node offset
   // owned[l][id]: the node has one reference, so it can sit in its parent's run.
   std::vector<std::vector<uint8_t>> owned(static_cast<size_t>(n));
   owned[0].assign(dag.levels[0].size(), 0);
@@ -177,7 +190,7 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
     std::vector<uint32_t> refs(dag.levels[size_t(l) + 1].size(), 0);
     for (uint32_t c : dag.levels[size_t(l)].child) ++refs[c];
     owned[size_t(l) + 1].resize(refs.size());
-    for (size_t i = 0; i < refs.size(); ++i) owned[size_t(l) + 1][i] = coded && refs[i] == 1;
+    for (size_t i = 0; i < refs.size(); ++i) owned[size_t(l) + 1][i] = coded && refs[i] == 1 && !is_fixed(l + 1, uint32_t(i));
   }
   // Top down, each singly referenced node takes its pointer's transform into itself (it
   // is stored as its parent sees it), so run pointers carry no transform. Its children's
@@ -295,6 +308,7 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
       for_each_run_child(l, id, [&](unsigned, bool first, uint64_t delta) {
         bits += first ? o : delta < uint64_t(1) << c.delta_bits ? c.delta_bits : 6 + o;
       });
+      if (is_alias(l, id)) continue;
       size[size_t(l)][id] = bits;
       total += bits;
     }
@@ -302,6 +316,12 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
       throw Error("cube48pt: level " + std::to_string(l) + "'s pointers are not its pairs' pointers");
     node_bits[size_t(l)] = total;
     units[size_t(l)] = total;
+    if (l == A && al) {
+      // An alias names a real node by its offset; the aliases follow the level's table.
+      alias_bits = total > 1 ? unsigned(std::bit_width(total - 1)) : 1u;
+      for (uint64_t i = 0; i < na; ++i) size[size_t(l)][al->first + i] = 20 + alias_bits;
+      units[size_t(l)] = total + c.entries * (6 + c.offset_bits) + na * (20 + alias_bits);
+    }
   }
   // Top down: each level in the order of its parents' runs, the shared nodes after them.
   std::vector<std::vector<uint64_t>> pos(static_cast<size_t>(n));  // node id -> offset in units
@@ -326,14 +346,17 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
       }
     }
     for (uint32_t id = 0; id < count; ++id)
-      if (!owned[size_t(l)][id] && !(l == 0 && id == dag.root)) order.push_back(id);
-    if (order.size() != count) throw Error("cube48pt: a node of level " + std::to_string(l) + " is not placed once");
+      if (!owned[size_t(l)][id] && !(l == 0 && id == dag.root) && !is_alias(l, id)) order.push_back(id);
+    const uint64_t aliases_here = l == A ? na : 0;
+    if (order.size() + aliases_here != count) throw Error("cube48pt: a node of level " + std::to_string(l) + " is not placed once");
     pos[size_t(l)].assign(count, 0);
     uint64_t at = 0;
     for (uint32_t id : order) {
       pos[size_t(l)][id] = at;
       at += size[size_t(l)][id];
     }
+    at += code[size_t(l)].entries * (6 + code[size_t(l)].offset_bits);
+    for (uint64_t i = 0; i < aliases_here; ++i) pos[size_t(l)][al->first + i] = at + i * (20 + alias_bits);
   }
   // Absolute bit positions of each level's nodes (d0) and table (d1). A buffer past 2^32
   // bits is relative: each level starts on a 64-bit boundary, and its positions count from
@@ -347,7 +370,7 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
       if (rel) at = (at + 63) & ~uint64_t(63);
       d0[size_t(l)] = at;
       d1[size_t(l)] = at + node_bits[size_t(l)];
-      const uint64_t table = code[size_t(l)].entries * (6 + code[size_t(l)].offset_bits);
+      const uint64_t table = code[size_t(l)].entries * (6 + code[size_t(l)].offset_bits) + (l == A ? na * (20 + alias_bits) : 0);
       at = d1[size_t(l)] + table;
       data_bits += node_bits[size_t(l)] + table;
     }
@@ -365,16 +388,22 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
     }
     if (at / 32 + 1 > 0xFFFFFFFFull) throw LimitError("cube48pt: " + std::to_string(at) + " bits exceed the 32-bit word index range");
   }
+  // An alias's virtual bricks are named past the bricks' positions (cube48tr_layout.h).
+  if (na && (relative ? 64 * bricks : d1[size_t(leaf)]) + 8 * na > 0xFFFFFFFFull)
+    throw LimitError("cube48pt: " + std::to_string(na) + " aliases' virtual bricks exceed 32-bit positions");
   std::vector<uint32_t> words(size_t((at + 31) / 32 + 1), 0);
   words[0] = uint32_t(n);
-  words[1] = dag.root_tag | (relative ? CUBE48PT_FLAG_RELATIVE : 0u);
+  words[1] = dag.root_tag | (relative ? CUBE48PT_FLAG_RELATIVE : 0u) | (al ? CUBE48PT_FLAG_ALIASES : 0u);
   for (int l = 0; l < n; ++l) {
     const LevelCode& c = code[size_t(l)];
     words[2 + 4 * size_t(l)] = uint32_t(relative ? d0[size_t(l)] / 32 : d0[size_t(l)]);
     words[3 + 4 * size_t(l)] = uint32_t(relative ? d1[size_t(l)] - d0[size_t(l)] : d1[size_t(l)]);
     if (l < leaf) {
-      words[4 + 4 * size_t(l)] = cube48pt_pack_widths(c.w[0], c.w[1], c.runs ? c.delta_bits : c.w[2], c.offset_bits) | (c.runs ? 0u : CUBE48PT_TABLE3);
+      words[4 + 4 * size_t(l)] = cube48pt_pack_widths(c.w[0], c.w[1], c.runs ? c.delta_bits : c.w[2], c.offset_bits) | (c.runs ? 0u : CUBE48PT_TABLE3) |
+                                 (l == A ? alias_bits << 23 : 0u);
       words[5 + 4 * size_t(l)] = uint32_t(c.entries);
+    } else if (al) {
+      words[4 + 4 * size_t(l)] = uint32_t(na);
     }
   }
   // The offset of a pointer to child id of level l + 1 (bricks: positions are indices).
@@ -387,6 +416,13 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
     const uint32_t* rank = pr.pointer_rank.data();
     for (uint32_t id = 0; id < lv.size(); ++id) {
       uint64_t p = d0[size_t(l)] + pos[size_t(l)][id];
+      if (is_alias(l, id)) {
+        const uint32_t i = id - al->first;
+        put_bits(words, p, 8, al->mask[i]);
+        put_bits(words, p + 8, alias_bits, pos[size_t(l)][al->target[i]]);
+        put_bits(words, p + 8 + alias_bits, 12, al->shift[i]);
+        continue;
+      }
       const unsigned k = unsigned(std::popcount(unsigned(lv.mask[id])));
       put_bits(words, p, 8, lv.mask[id]);
       uint64_t field = p + 8 + 2 * k;
@@ -438,14 +474,24 @@ Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
     }
   }
   for (uint32_t id = 0; id < bricks; ++id) {
-    const uint64_t b = cube48::transform_brick(brick_t[id], brick_of(dag, id));
+    const uint64_t b = cube48::transform_brick(brick_t[id], brick_bits(dag, id));
     const size_t w = size_t((d0[size_t(leaf)] + 64 * pos[size_t(leaf)][id]) / 32);
     words[w] = uint32_t(b);
     words[w + 1] = uint32_t(b >> 32);
   }
   // It reads no leaf-size option (always 4^3 bricks), as cube48.
-  return finish_encode({.format = kFormat, .levels = L, .leaf = LeafSize::k4, .data_bytes = (data_bits + 7) / 8 + 8 * bricks},
+  return finish_encode({.format = format, .levels = L, .leaf = LeafSize::k4, .data_bytes = (data_bits + 7) / 8 + 8 * bricks},
                        in, dag.nodes_per_level(), std::move(words), validate);
+}
+
+}  // namespace
+
+Structure encode(Dag dag, const EncodeInput& in, bool coded, bool relative) {
+  return encode_impl(std::move(dag), in, coded, relative, nullptr, kFormat);
+}
+
+Structure encode(Dag dag, const EncodeInput& in, const Aliases& aliases, Format format, bool relative) {
+  return encode_impl(std::move(dag), in, true, relative, &aliases, format);
 }
 
 }  // namespace ssv::cube48pt

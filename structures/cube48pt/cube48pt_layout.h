@@ -54,7 +54,17 @@
    An offset counts bits of the child level from its d0, or bricks (64 bits) for the brick
    level. A child's geometry is its pointer's transform (cube48_group.h) applied to the
    stored node; along a path the transforms compose (the path's after the pointer's).
-   4^3 brick: 64 bits; voxel x | y << 1 | z << 2 of child slot s is bit 8 s + that index. */
+   4^3 brick: 64 bits; voxel x | y << 1 | z << 2 of child slot s is bit 8 s + that index.
+
+   Aliases (word 1 bit 7; written for cube48tr, structures/cube48tr/cube48tr_layout.h): nodes
+   of level A = L-3 (the 8^3 nodes above the bricks) that are another node of that level
+   shifted, voxel v of the alias being voxel v - (ux, uy, uz) of the other (empty outside
+   its cube). They follow level A's table, a = bits 23-28 of A's d2, and the brick level's
+   d2 counts them; alias j at (A's table end) + j (20 + a):
+     [0, 8)          its child mask, in its own frame (so a node read finds it as for any)
+     [8, 8+a)        offset of the node it shifts (a real node of level A)
+     [8+a, 20+a)     ux + 7, uy + 7, uz + 7, four bits each (each in -7 .. 7)
+   The encoder never puts an alias in a run: its frame is fixed by the node it shifts. */
 #ifndef SSV_CUBE48PT_LAYOUT_H
 #define SSV_CUBE48PT_LAYOUT_H
 #include "structures/common/layout_shim.h"
@@ -64,6 +74,7 @@
 #define CUBE48PT_RUN 3u
 #define CUBE48PT_TABLE3 0x400000u
 #define CUBE48PT_FLAG_RELATIVE 64u
+#define CUBE48PT_FLAG_ALIASES 128u
 
 /* Field packers, used by the encoder so the bits are written where this header reads them. */
 SSV_FUNC ssv_uint cube48pt_pack_widths(ssv_uint w0, ssv_uint w1, ssv_uint r, ssv_uint o) {
@@ -100,6 +111,14 @@ SSV_FUNC ssv_uint cube48pt_offset_bits(ssv_uint widths) { return (widths >> 16u)
 /* 1 if class 3 of the level is a run, 0 if it is the third table class. */
 SSV_FUNC ssv_uint cube48pt_has_runs(ssv_uint widths) { return (widths & CUBE48PT_TABLE3) == 0u ? 1u : 0u; }
 SSV_FUNC ssv_uint cube48pt_delta_bits(ssv_uint widths) { return (widths >> 10u) & 63u; }
+
+SSV_FUNC ssv_uint cube48pt_has_aliases(SSV_BUF buf) { return (ssv_read32(buf, 1u) & CUBE48PT_FLAG_ALIASES) != 0u ? 1u : 0u; }
+/* a: the width of an alias's node offset (bits 23-28 of level A's packed widths). */
+SSV_FUNC ssv_uint cube48pt_alias_bits(ssv_uint widths) { return (widths >> 23u) & 63u; }
+/* Position of the level's first alias: the end of its table. */
+SSV_FUNC ssv_uint cube48pt_alias_start(SSV_BUF buf, ssv_uint level) {
+  return cube48pt_table_start(buf, level) + cube48pt_table_size(buf, level) * (6u + ((cube48pt_widths(buf, level) >> 16u) & 63u));
+}
 
 /* Width of a class-c field under the level's packed widths (a run's first field excepted). */
 SSV_FUNC ssv_uint cube48pt_field_bits(ssv_uint widths, ssv_uint c) {
