@@ -88,16 +88,22 @@ SSV_FUNC void cube48tr_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SS
     ssv_uint blo = 0u;
     ssv_uint bhi = 0u;
     cube48pt_leaf(buf, bp, blo, bhi);
+    /* A voxel of child k's frame maps to its stored frame axis by axis: axis i, mirrored
+       when bit i of t is set, becomes stored axis perm(i) (cube48_slot, on coordinates). */
+    ssv_uint p3 = t >> 3u;
+    ssv_uint sh0 = cube48_perm(p3, 0u);
+    ssv_uint sh1 = cube48_perm(p3, 1u);
+    ssv_uint sh2 = cube48_perm(p3, 2u);
+    ssv_uint f0 = (t & 1u) != 0u ? 3u : 0u;
+    ssv_uint f1 = (t & 2u) != 0u ? 3u : 0u;
+    ssv_uint f2 = (t & 4u) != 0u ? 3u : 0u;
     for (int z = b0[2]; z < b1[2]; ++z)
       for (int y = b0[1]; y < b1[1]; ++y)
         for (int x = b0[0]; x < b1[0]; ++x) {
-          /* The voxel in child k's frame, then in its stored frame, plane by plane. */
-          ssv_uint qx = ssv_uint(x + c[0]) & 3u;
-          ssv_uint qy = ssv_uint(y + c[1]) & 3u;
-          ssv_uint qz = ssv_uint(z + c[2]) & 3u;
-          ssv_uint fine = (qx & 1u) | ((qy & 1u) << 1u) | ((qz & 1u) << 2u);
-          ssv_uint coarse = (qx >> 1u) | ((qy >> 1u) << 1u) | ((qz >> 1u) << 2u);
-          ssv_uint sv = (cube48_slot(t, coarse) << 3u) | cube48_slot(t, fine);
+          /* q: the voxel in child k's frame; sq: in its stored frame, as x | y << 2 | z << 4. */
+          ssv_uint sq = ((((ssv_uint(x + c[0]) & 3u) ^ f0) << (2u * sh0)) | (((ssv_uint(y + c[1]) & 3u) ^ f1) << (2u * sh1)) |
+                         (((ssv_uint(z + c[2]) & 3u) ^ f2) << (2u * sh2)));
+          ssv_uint sv = ((sq >> 1u) & 1u) << 3u | ((sq >> 3u) & 1u) << 4u | ((sq >> 5u) & 1u) << 5u | (sq & 1u) | ((sq >> 1u) & 2u) | ((sq >> 2u) & 4u);
           if ((((sv < 32u ? blo : bhi) >> (sv & 31u)) & 1u) == 0u) continue;
           ssv_uint bx = ssv_uint(x);
           ssv_uint by = ssv_uint(y);
