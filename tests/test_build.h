@@ -10,6 +10,7 @@
 #include "builders/voxelize/voxelize.h"
 #include "structures/decode.h"
 #include "structures/encode_all.h"
+#include "structures/structure.h"
 #include "tests/test_grids.h"
 
 namespace ssv::test {
@@ -72,6 +73,13 @@ inline std::vector<uint64_t> decoded_codes(const Structure& s) {
   std::vector<Brick> all;
   decode_bricks(s, [&](std::span<const Brick> b) { all.insert(all.end(), b.begin(), b.end()); });
   return to_codes(all);
+}
+
+// s with word `word` of its buffer set to `value` (the header as it was): corruption tests.
+inline Structure with_word(const Structure& s, size_t word, uint32_t value) {
+  std::vector<uint32_t> w(s.words().begin(), s.words().end());
+  w[word] = value;
+  return StructureFactory::make(s.info(), std::move(w));
 }
 
 }  // namespace ssv::test

@@ -183,6 +183,7 @@ Structure encode_impl(Dag dag, const EncodeInput& in, bool coded, bool relative,
   auto is_alias = [&](int l, uint32_t id) { return al && l == A && id >= al->first; };
   auto is_fixed = [&](int l, uint32_t id) { return al && l == A && (id >= al->first || al->fixed[id]); };
   unsigned alias_bits = 0;  // a: the width of an alias's node offset
+  unsigned alias_rec = 0;   // an alias record's bits, 20 + a
   // owned[l][id]: the node has one reference, so it can sit in its parent's run.
   std::vector<std::vector<uint8_t>> owned(static_cast<size_t>(n));
   owned[0].assign(dag.levels[0].size(), 0);
@@ -319,8 +320,9 @@ Structure encode_impl(Dag dag, const EncodeInput& in, bool coded, bool relative,
     if (l == A && al) {
       // An alias names a real node by its offset; the aliases follow the level's table.
       alias_bits = total > 1 ? unsigned(std::bit_width(total - 1)) : 1u;
-      for (uint64_t i = 0; i < na; ++i) size[size_t(l)][al->first + i] = 20 + alias_bits;
-      units[size_t(l)] = total + c.entries * (6 + c.offset_bits) + na * (20 + alias_bits);
+      alias_rec = 20 + alias_bits;
+      for (uint64_t i = 0; i < na; ++i) size[size_t(l)][al->first + i] = alias_rec;
+      units[size_t(l)] = total + c.entries * (6 + c.offset_bits) + na * alias_rec;
     }
   }
   // Top down: each level in the order of its parents' runs, the shared nodes after them.
@@ -356,7 +358,7 @@ Structure encode_impl(Dag dag, const EncodeInput& in, bool coded, bool relative,
       at += size[size_t(l)][id];
     }
     at += code[size_t(l)].entries * (6 + code[size_t(l)].offset_bits);
-    for (uint64_t i = 0; i < aliases_here; ++i) pos[size_t(l)][al->first + i] = at + i * (20 + alias_bits);
+    for (uint64_t i = 0; i < aliases_here; ++i) pos[size_t(l)][al->first + i] = at + i * alias_rec;
   }
   // Absolute bit positions of each level's nodes (d0) and table (d1). A buffer past 2^32
   // bits is relative: each level starts on a 64-bit boundary, and its positions count from
@@ -370,7 +372,7 @@ Structure encode_impl(Dag dag, const EncodeInput& in, bool coded, bool relative,
       if (rel) at = (at + 63) & ~uint64_t(63);
       d0[size_t(l)] = at;
       d1[size_t(l)] = at + node_bits[size_t(l)];
-      const uint64_t table = code[size_t(l)].entries * (6 + code[size_t(l)].offset_bits) + (l == A ? na * (20 + alias_bits) : 0);
+      const uint64_t table = code[size_t(l)].entries * (6 + code[size_t(l)].offset_bits) + (l == A ? na * alias_rec : 0);
       at = d1[size_t(l)] + table;
       data_bits += node_bits[size_t(l)] + table;
     }

@@ -58,7 +58,7 @@ SSV_FUNC void cube48tr_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SS
   ssv_uint A = n - 2u;
   ssv_uint base = cube48pt_base(buf, A);
   ssv_uint a = cube48pt_alias_bits(cube48pt_widths(buf, A));
-  ssv_uint p = cube48pt_alias_start(buf, A) + ((node - end) >> 3u) * (20u + a);
+  ssv_uint p = cube48pt_alias_start(buf, A) + ((node - end) >> 3u) * cube48tr_alias_record(buf, A);
   ssv_uint s = node & 7u;
   ssv_uint m = cube48pt_level_start(buf, A) + cube48pt_bits(buf, base, p + 8u, a);
   ssv_uint u = cube48pt_bits(buf, base, p + 8u + a, 12u);

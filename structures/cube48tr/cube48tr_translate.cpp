@@ -136,6 +136,19 @@ uint64_t stabiliser_of(const Vox& v) {
   return s;
 }
 
+// Appends node i of lv to out, with its children (child ids unchanged) when it has any.
+void append_node(Level& out, const Level& lv, uint32_t i, bool children) {
+  out.mask.push_back(lv.mask[i]);
+  out.stabiliser.push_back(lv.stabiliser[i]);
+  out.first.push_back(uint32_t(out.child.size()));
+  if (!children) return;
+  const unsigned k = unsigned(std::popcount(unsigned(lv.mask[i])));
+  for (unsigned j = 0; j < k; ++j) {
+    out.child.push_back(lv.child[lv.first[i] + j]);
+    out.tag.push_back(lv.tag[lv.first[i] + j]);
+  }
+}
+
 // Keeps the nodes of level l + 1 that `kept` level-l nodes point to, renumbered in order;
 // returns the new id of each old one (or ~0u).
 std::vector<uint32_t> compact_below(Dag& dag, int l) {
@@ -148,16 +161,7 @@ std::vector<uint32_t> compact_below(Dag& dag, int l) {
   for (uint32_t i = 0; i < lv.size(); ++i) {
     if (id[i] == ~0u) continue;
     id[i] = next++;
-    out.mask.push_back(lv.mask[i]);
-    out.stabiliser.push_back(lv.stabiliser[i]);
-    out.first.push_back(uint32_t(out.child.size()));
-    if (l + 2 < int(dag.levels.size())) {
-      const unsigned k = unsigned(std::popcount(unsigned(lv.mask[i])));
-      for (unsigned j = 0; j < k; ++j) {
-        out.child.push_back(lv.child[lv.first[i] + j]);
-        out.tag.push_back(lv.tag[lv.first[i] + j]);
-      }
-    }
+    append_node(out, lv, i, l + 2 < int(dag.levels.size()));
   }
   lv = std::move(out);
   for (uint32_t& c : dag.levels[size_t(l)].child) c = id[c];
@@ -257,17 +261,8 @@ Translated translate(Dag dag) {
   std::vector<unsigned> g_of(count, 0);
   for (const Member& m : members) g_of[m.id] = m.g;
   Level out;
-  for (uint32_t i = 0; i < count; ++i) {
-    if (rep[i] != i) continue;
-    out.mask.push_back(lv.mask[i]);
-    out.stabiliser.push_back(lv.stabiliser[i]);
-    out.first.push_back(uint32_t(out.child.size()));
-    const unsigned k = unsigned(std::popcount(unsigned(lv.mask[i])));
-    for (unsigned j = 0; j < k; ++j) {
-      out.child.push_back(lv.child[lv.first[i] + j]);
-      out.tag.push_back(lv.tag[lv.first[i] + j]);
-    }
-  }
+  for (uint32_t i = 0; i < count; ++i)
+    if (rep[i] == i) append_node(out, lv, i, true);
   for (size_t a = 0; a < r.aliases.size(); ++a) {
     out.mask.push_back(0);
     out.stabiliser.push_back(alias_stab[a]);

@@ -204,30 +204,24 @@ TEST(Cube48pt, FrequencyCodeNeverAddsBytes) {
   }
 }
 
-Structure with(const Structure& s, size_t word, uint32_t value) {
-  std::vector<uint32_t> w(s.words().begin(), s.words().end());
-  w[word] = value;
-  return StructureFactory::make(s.info(), std::move(w));
-}
-
 TEST(Cube48pt, CorruptionIsAFormatError) {
   const Built b = build(motifs(6, 4), 6);
   const Structure& s = b.pt;
   ASSERT_NO_THROW(validate_structure(s));
   const auto w = s.words();
   const size_t n = w[0];
-  EXPECT_THROW(validate_structure(with(s, 1, 48)), FormatError);          // no such transform
-  EXPECT_THROW(validate_structure(with(s, 0, uint32_t(n + 1))), FormatError);
-  EXPECT_THROW(validate_structure(with(s, w.size() - 1, 1)), FormatError);  // end word
+  EXPECT_THROW(validate_structure(test::with_word(s, 1, 48)), FormatError);          // no such transform
+  EXPECT_THROW(validate_structure(test::with_word(s, 0, uint32_t(n + 1))), FormatError);
+  EXPECT_THROW(validate_structure(test::with_word(s, w.size() - 1, 1)), FormatError);  // end word
   int tabled = 0;
   for (size_t l = 0; l + 1 < n; ++l) {
     const uint32_t widths = w[4 + 4 * l], entries = w[5 + 4 * l];
-    EXPECT_THROW(validate_structure(with(s, 4 + 4 * l, widths | 1u << 23)), FormatError);
-    EXPECT_THROW(validate_structure(with(s, 4 + 4 * l, (widths & ~(63u << 16)) | 40u << 16)), FormatError);
-    EXPECT_THROW(validate_structure(with(s, 2 + 4 * l, w[2 + 4 * l] + 1)), FormatError);
+    EXPECT_THROW(validate_structure(test::with_word(s, 4 + 4 * l, widths | 1u << 23)), FormatError);
+    EXPECT_THROW(validate_structure(test::with_word(s, 4 + 4 * l, (widths & ~(63u << 16)) | 40u << 16)), FormatError);
+    EXPECT_THROW(validate_structure(test::with_word(s, 2 + 4 * l, w[2 + 4 * l] + 1)), FormatError);
     if (entries) {
       ++tabled;
-      EXPECT_THROW(validate_structure(with(s, 5 + 4 * l, 0)), FormatError) << "level " << l;
+      EXPECT_THROW(validate_structure(test::with_word(s, 5 + 4 * l, 0)), FormatError) << "level " << l;
     }
   }
   EXPECT_GT(tabled, 0);
@@ -235,7 +229,7 @@ TEST(Cube48pt, CorruptionIsAFormatError) {
   size_t caught = 0, flips = 0;
   for (size_t i = 1; i < w.size(); ++i)
     for (unsigned bit = 0; bit < 32; bit += 3) {
-      const Structure c = with(s, i, w[i] ^ 1u << bit);
+      const Structure c = test::with_word(s, i, w[i] ^ 1u << bit);
       ++flips;
       try {
         validate_structure(c);

@@ -216,12 +216,6 @@ TEST(Cube48tr, TracesAsCube48ptOnBothBackends) {
   }
 }
 
-Structure with(const Structure& s, size_t word, uint32_t value) {
-  std::vector<uint32_t> w(s.words().begin(), s.words().end());
-  w[word] = value;
-  return StructureFactory::make(s.info(), std::move(w));
-}
-
 // Bits [pos, pos + width) of the buffer set to v.
 Structure with_bits(const Structure& s, uint64_t pos, unsigned width, uint32_t v) {
   std::vector<uint32_t> w(s.words().begin(), s.words().end());
@@ -252,10 +246,10 @@ TEST(Cube48tr, CorruptAliasesAreFormatErrors) {
     EXPECT_THROW(validate_structure(with_bits(s, p + 8, a, (1u << a) - 1)), FormatError) << "alias of no node " << j;
   }
   const size_t bricks_d2 = 4 + 4 * (size_t(n) - 1);
-  EXPECT_THROW(validate_structure(with(s, bricks_d2, uint32_t(na + 1))), FormatError);
-  EXPECT_THROW(validate_structure(with(s, bricks_d2, uint32_t(na - 1))), FormatError);
-  EXPECT_THROW(validate_structure(with(s, 4 + 4 * size_t(A), w[4 + 4 * size_t(A)] & ~(63u << 23))), FormatError) << "no alias width";
-  EXPECT_THROW(validate_structure(with(s, 1, w[1] & ~CUBE48PT_FLAG_ALIASES)), FormatError) << "flag cleared";
+  EXPECT_THROW(validate_structure(test::with_word(s, bricks_d2, uint32_t(na + 1))), FormatError);
+  EXPECT_THROW(validate_structure(test::with_word(s, bricks_d2, uint32_t(na - 1))), FormatError);
+  EXPECT_THROW(validate_structure(test::with_word(s, 4 + 4 * size_t(A), w[4 + 4 * size_t(A)] & ~(63u << 23))), FormatError) << "no alias width";
+  EXPECT_THROW(validate_structure(test::with_word(s, 1, w[1] & ~CUBE48PT_FLAG_ALIASES)), FormatError) << "flag cleared";
 }
 
 }  // namespace
