@@ -8,8 +8,10 @@
 #include <string>
 
 #include "common/errors.h"
+#include "common/grid.h"
 #include "raytrace/cpu/cpu_tracer.h"
 #include "structures/common/glsl_source.h"
+#include "structures/common/layout_shim.h"
 #include "structures/registry.h"
 
 namespace ssv {
@@ -80,7 +82,21 @@ std::string beam_source(int round) {
   return s;
 }
 
-std::string program_source(Format f, bool shading, size_t chunks, int chunk_shift, bool beam = false) {
+static_assert(SSV_HEAD_WORDS >= 2u + 4u * unsigned(kMaxLevels), "the head holds every layout's level table");
+
+// The structure's head (layout_shim.h) as constants of the program, zero past a buffer
+// shorter than it (the layouts read only words the buffer has, so both tracers see the
+// same values). The program is compiled for one structure anyway; as constants, the
+// compiler folds the level count and the flags into the format's code (Mesa llvmpipe,
+// conference 8K^3: SSVDAG's frames 0.82 of their time with the head as a uniform array,
+// raytrace/README.md).
+std::string head_source(std::span<const uint32_t> words) {
+  std::string s = "const uint ssv_head[" + std::to_string(SSV_HEAD_WORDS) + "] = uint[](";
+  for (size_t i = 0; i < SSV_HEAD_WORDS; ++i) s += (i ? ", " : "") + std::to_string(i < words.size() ? words[i] : 0u) + "u";
+  return s + ");\n#define SSV_HEAD(i) ssv_head[i]\n";
+}
+
+std::string program_source(const Structure& st, Format f, bool shading, size_t chunks, int chunk_shift, bool beam = false) {
   const FormatEntry& e = traced_entry(f);
   const std::string p = e.layout_prefix;
   std::string s =
@@ -95,7 +111,8 @@ std::string program_source(Format f, bool shading, size_t chunks, int chunk_shif
        "layout(std430, binding = 2) buffer SsvHits { SsvHit ssv_hits[]; };\n"
        "layout(std430, binding = 3) buffer SsvRgba { uint ssv_rgba[]; };\n"
        "uniform uint u_levels;\n"
-       "uniform uint u_count;\n";
+       "uniform uint u_count;\n" +
+       head_source(st.words());
   s += inline_embedded(e.layout_header);
   s += "#define FMT_ROOT(b) " + p + "_root(b)\n"
        "#define FMT_ROOT_TAG(b) " + p + "_root_tag(b)\n"
@@ -218,9 +235,9 @@ GlFrameRenderer::GlFrameRenderer(const Structure& s, int width, int height, bool
       width_(width),
       height_(height),
       chunk_shift_(chunk_shift_for()),
-      trace_(program_source(format_, false, chunk_count(s, chunk_shift_), chunk_shift_, beam),
+      trace_(program_source(s, format_, false, chunk_count(s, chunk_shift_), chunk_shift_, beam),
              std::string(format_name(format_)) + " primary rays"),
-      shade_(program_source(format_, true, chunk_count(s, chunk_shift_), chunk_shift_),
+      shade_(program_source(s, format_, true, chunk_count(s, chunk_shift_), chunk_shift_),
              std::string(format_name(format_)) + " shadows and shading"),
       // Uploaded once: the structure stays on the GPU for every frame.
       words_(upload_chunks(s, chunk_shift_)),

@@ -45,6 +45,20 @@ struct ssv_buf_t {
 SSV_FUNC ssv_uint ssv_read32(SSV_BUF buf, ssv_uint i) { return buf.words[i]; }
 #endif
 
+/* A word of the structure's head, its first SSV_HEAD_WORDS words (the level count, the flags
+   and the per-level tables: what a format reads at every child fetch besides the node).
+   A layout passes only indices below SSV_HEAD_WORDS here, as its level count bounds them
+   (at most kMaxLevels = 20 levels, common/grid.h: cube48pt's four-word descriptors end
+   before word 2 + 4 * 20).
+   The shader program, compiled for one structure, holds the head as constants (it defines
+   SSV_HEAD(i)), so the compiler folds what does not vary (raytrace/render/gl_frame.cpp). */
+#define SSV_HEAD_WORDS 128u
+#if defined(SSV_GLSL) && defined(SSV_HEAD)
+SSV_FUNC ssv_uint ssv_read_head32(SSV_BUF buf, ssv_uint i) { return SSV_HEAD(i); }
+#else
+SSV_FUNC ssv_uint ssv_read_head32(SSV_BUF buf, ssv_uint i) { return ssv_read32(buf, i); }
+#endif
+
 /* On a little-endian host the C++ build reads half-words (and pairs of them) directly, one
    load instead of a load, shift and mask per read: the same values as the word arithmetic
    that GLSL and big-endian hosts use. */
@@ -64,11 +78,13 @@ SSV_FUNC ssv_uint ssv_read16_pair(SSV_BUF buf, ssv_uint i) {
 SSV_FUNC ssv_uint ssv_read16(SSV_BUF buf, ssv_uint i) {
   return (ssv_read32(buf, i >> 1u) >> ((i & 1u) * 16u)) & 0xFFFFu;
 }
-/* One word read where the pair lies in one word (i even), two otherwise. */
+/* Two word reads, the second the first again where the pair lies in one word (i even),
+   and no branch: on Mesa llvmpipe a read inside a branch that only some lanes take cost
+   more than the second read (raytrace/README.md). */
 SSV_FUNC ssv_uint ssv_read16_pair(SSV_BUF buf, ssv_uint i) {
   ssv_uint w = ssv_read32(buf, i >> 1u);
-  if ((i & 1u) == 0u) return (w << 16u) | (w >> 16u);
-  return (w & 0xFFFF0000u) | (ssv_read32(buf, (i >> 1u) + 1u) & 0xFFFFu);
+  ssv_uint x = ssv_read32(buf, (i >> 1u) + (i & 1u));
+  return (i & 1u) == 0u ? ((w << 16u) | (w >> 16u)) : ((w & 0xFFFF0000u) | (x & 0xFFFFu));
 }
 #endif
 

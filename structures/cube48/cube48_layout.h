@@ -42,12 +42,12 @@ SSV_FUNC ssv_uint cube48_pack_code_long(ssv_uint slot, ssv_uint offset) { return
 SSV_FUNC ssv_uint cube48_pack_short(ssv_uint t, ssv_uint offset) { return (t << 10u) | offset; }
 SSV_FUNC ssv_uint cube48_pack_long(ssv_uint t, ssv_uint offset) { return (t << 26u) | (offset & 0x3FFFFFFu); }
 
-SSV_FUNC ssv_uint cube48_level_count(SSV_BUF buf) { return ssv_read32(buf, 0u); }
-SSV_FUNC ssv_uint cube48_level_start(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 2u + level); }
+SSV_FUNC ssv_uint cube48_level_count(SSV_BUF buf) { return ssv_read_head32(buf, 0u); }
+SSV_FUNC ssv_uint cube48_level_start(SSV_BUF buf, ssv_uint level) { return ssv_read_head32(buf, 2u + level); }
 SSV_FUNC ssv_uint cube48_root(SSV_BUF buf) { return cube48_level_start(buf, 0u); }
-SSV_FUNC ssv_uint cube48_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 63u; }
+SSV_FUNC ssv_uint cube48_root_tag(SSV_BUF buf) { return ssv_read_head32(buf, 1u) & 63u; }
 /* 1 if level `level` is wide (pointers into it that are long take three half-words). */
-SSV_FUNC ssv_uint cube48_wide(SSV_BUF buf, ssv_uint level) { return (ssv_read32(buf, 1u) >> (8u + level)) & 1u; }
+SSV_FUNC ssv_uint cube48_wide(SSV_BUF buf, ssv_uint level) { return (ssv_read_head32(buf, 1u) >> (8u + level)) & 1u; }
 SSV_FUNC ssv_uint cube48_pack_wide(ssv_uint level) { return 1u << (8u + level); }
 /* The first of a wide long pointer's three half-words; the offset's high and low halves follow. */
 SSV_FUNC ssv_uint cube48_pack_wide_head(ssv_uint t) { return t << 10u; }

@@ -91,28 +91,28 @@ SSV_FUNC ssv_uint cube48pt_bits(SSV_BUF buf, ssv_uint base, ssv_uint pos, ssv_ui
   return w >= 32u ? v : v & ((1u << w) - 1u);
 }
 
-SSV_FUNC ssv_uint cube48pt_level_count(SSV_BUF buf) { return ssv_read32(buf, 0u); }
-SSV_FUNC ssv_uint cube48pt_relative(SSV_BUF buf) { return (ssv_read32(buf, 1u) & CUBE48PT_FLAG_RELATIVE) != 0u ? 1u : 0u; }
+SSV_FUNC ssv_uint cube48pt_level_count(SSV_BUF buf) { return ssv_read_head32(buf, 0u); }
+SSV_FUNC ssv_uint cube48pt_relative(SSV_BUF buf) { return (ssv_read_head32(buf, 1u) & CUBE48PT_FLAG_RELATIVE) != 0u ? 1u : 0u; }
 /* The word the level's positions count from: 0, or its first word in a relative buffer. */
 SSV_FUNC ssv_uint cube48pt_base(SSV_BUF buf, ssv_uint level) {
-  return cube48pt_relative(buf) != 0u ? ssv_read32(buf, 2u + 4u * level) : 0u;
+  return cube48pt_relative(buf) != 0u ? ssv_read_head32(buf, 2u + 4u * level) : 0u;
 }
 /* Position of the level's first node: its d0, or 0 in a relative buffer. */
 SSV_FUNC ssv_uint cube48pt_level_start(SSV_BUF buf, ssv_uint level) {
-  return cube48pt_relative(buf) != 0u ? 0u : ssv_read32(buf, 2u + 4u * level);
+  return cube48pt_relative(buf) != 0u ? 0u : ssv_read_head32(buf, 2u + 4u * level);
 }
-SSV_FUNC ssv_uint cube48pt_table_start(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 3u + 4u * level); }
-SSV_FUNC ssv_uint cube48pt_widths(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 4u + 4u * level); }
-SSV_FUNC ssv_uint cube48pt_table_size(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 5u + 4u * level); }
+SSV_FUNC ssv_uint cube48pt_table_start(SSV_BUF buf, ssv_uint level) { return ssv_read_head32(buf, 3u + 4u * level); }
+SSV_FUNC ssv_uint cube48pt_widths(SSV_BUF buf, ssv_uint level) { return ssv_read_head32(buf, 4u + 4u * level); }
+SSV_FUNC ssv_uint cube48pt_table_size(SSV_BUF buf, ssv_uint level) { return ssv_read_head32(buf, 5u + 4u * level); }
 SSV_FUNC ssv_uint cube48pt_root(SSV_BUF buf) { return cube48pt_level_start(buf, 0u); }
-SSV_FUNC ssv_uint cube48pt_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 63u; }
+SSV_FUNC ssv_uint cube48pt_root_tag(SSV_BUF buf) { return ssv_read_head32(buf, 1u) & 63u; }
 
 SSV_FUNC ssv_uint cube48pt_offset_bits(ssv_uint widths) { return (widths >> 16u) & 63u; }
 /* 1 if class 3 of the level is a run, 0 if it is the third table class. */
 SSV_FUNC ssv_uint cube48pt_has_runs(ssv_uint widths) { return (widths & CUBE48PT_TABLE3) == 0u ? 1u : 0u; }
 SSV_FUNC ssv_uint cube48pt_delta_bits(ssv_uint widths) { return (widths >> 10u) & 63u; }
 
-SSV_FUNC ssv_uint cube48pt_has_aliases(SSV_BUF buf) { return (ssv_read32(buf, 1u) & CUBE48PT_FLAG_ALIASES) != 0u ? 1u : 0u; }
+SSV_FUNC ssv_uint cube48pt_has_aliases(SSV_BUF buf) { return (ssv_read_head32(buf, 1u) & CUBE48PT_FLAG_ALIASES) != 0u ? 1u : 0u; }
 /* a: the width of an alias's node offset (bits 23-28 of level A's packed widths). */
 SSV_FUNC ssv_uint cube48pt_alias_bits(ssv_uint widths) { return (widths >> 23u) & 63u; }
 /* Position of the level's first alias: the end of its table. */

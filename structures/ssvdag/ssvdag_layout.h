@@ -44,11 +44,11 @@ SSV_FUNC ssv_uint ssvdag_pack_code_long(ssv_uint slot, ssv_uint offset) { return
 SSV_FUNC ssv_uint ssvdag_pack_short(ssv_uint tag, ssv_uint offset) { return (tag << 13u) | offset; }
 SSV_FUNC ssv_uint ssvdag_pack_long(ssv_uint tag, ssv_uint offset) { return (tag << 29u) | (offset & 0x1FFFFFFFu); }
 
-SSV_FUNC ssv_uint ssvdag_level_count(SSV_BUF buf) { return ssv_read32(buf, 0u); }
-SSV_FUNC ssv_uint ssvdag_level_start(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 2u + level); }
+SSV_FUNC ssv_uint ssvdag_level_count(SSV_BUF buf) { return ssv_read_head32(buf, 0u); }
+SSV_FUNC ssv_uint ssvdag_level_start(SSV_BUF buf, ssv_uint level) { return ssv_read_head32(buf, 2u + level); }
 SSV_FUNC ssv_uint ssvdag_root(SSV_BUF buf) { return ssvdag_level_start(buf, 0u); }
-SSV_FUNC ssv_uint ssvdag_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 7u; }
-SSV_FUNC ssv_uint ssvdag_leaf2(SSV_BUF buf) { return (ssv_read32(buf, 1u) & SSVDAG_FLAG_LEAF2) != 0u ? 1u : 0u; }
+SSV_FUNC ssv_uint ssvdag_root_tag(SSV_BUF buf) { return ssv_read_head32(buf, 1u) & 7u; }
+SSV_FUNC ssv_uint ssvdag_leaf2(SSV_BUF buf) { return (ssv_read_head32(buf, 1u) & SSVDAG_FLAG_LEAF2) != 0u ? 1u : 0u; }
 
 /* Half-words taken by the pointers of slots below `slot`, from the header codes. */
 SSV_FUNC ssv_uint ssvdag_pointer_halves_before(ssv_uint header, ssv_uint slot) { return ssv_code_halves_before(header, slot); }
@@ -56,15 +56,16 @@ SSV_FUNC ssv_uint ssvdag_pointer_halves_before(ssv_uint header, ssv_uint slot) {
 /* Half-words of a whole inner node: header plus all pointers. */
 SSV_FUNC ssv_uint ssvdag_node_halves(ssv_uint header) { return 1u + ssvdag_pointer_halves_before(header, 8u); }
 
-SSV_FUNC ssv_uint ssvdag_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) {
-  /* Bit s set where code s is not 00: OR each code's two bits, then gather the eight
-     even bits into one byte. */
-  ssv_uint h = ssv_read16(buf, node);
+/* Bit s set where code s of header h is not 00: OR each code's two bits, then gather the
+   eight even bits into one byte. */
+SSV_FUNC ssv_uint ssvdag_header_mask(ssv_uint h) {
   ssv_uint m = (h | (h >> 1u)) & 0x5555u;
   m = (m | (m >> 1u)) & 0x3333u;
   m = (m | (m >> 2u)) & 0x0F0Fu;
   return (m | (m >> 4u)) & 0x00FFu;
 }
+
+SSV_FUNC ssv_uint ssvdag_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) { return ssvdag_header_mask(ssv_read16(buf, node)); }
 
 /* 1 if child `slot` is present (its code is not 00): the traversal's test at every
    descent, without gathering the whole mask. */
@@ -72,21 +73,25 @@ SSV_FUNC ssv_uint ssvdag_has_child(SSV_BUF buf, ssv_uint level, ssv_uint node, s
   return ((ssv_read16(buf, node) >> (2u * slot)) & 3u) != 0u ? 1u : 0u;
 }
 
+/* The pointer with header code `code` (01 or 1b) at half-word p: its offset, and its tag.
+   Short or long, without a branch (the kind varies from child to child, so a branch
+   mispredicts): one read of two half-words, ending at a short pointer (after the header
+   or an earlier pointer) or starting at a long one, so it never leaves the node, even in
+   a malformed buffer. */
+SSV_FUNC ssv_uint ssvdag_pointer_at(SSV_BUF buf, ssv_uint p, ssv_uint code, SSV_OUT(ssv_uint) tag) {
+  bool is_short = code == 1u;
+  ssv_uint v = ssv_read16_pair(buf, is_short ? p - 1u : p);
+  v = is_short ? v << 16u : v;
+  tag = v >> 29u;
+  return is_short ? ((v >> 16u) & 0x1FFFu) : ((v & 0x1FFFFFFFu) | ((code & 1u) << 29u));
+}
+
 /* Half-word index of child `slot` (present) of the inner node at half-word `node` of
    `level`, and the pointer's tag. */
 SSV_FUNC ssv_uint ssvdag_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_uint slot, SSV_OUT(ssv_uint) tag) {
   ssv_uint h = ssv_read16(buf, node);
   ssv_uint code = (h >> (2u * slot)) & 3u;
-  ssv_uint p = node + 1u + ssvdag_pointer_halves_before(h, slot);
-  /* Short or long, without a branch (the kind varies from child to child, so a branch
-     mispredicts): one read of two half-words, ending at a short pointer (after the
-     header or an earlier pointer) or starting at a long one, so it never leaves the
-     node, even in a malformed buffer. */
-  bool is_short = code == 1u;
-  ssv_uint v = ssv_read16_pair(buf, is_short ? p - 1u : p);
-  v = is_short ? v << 16u : v;
-  tag = v >> 29u;
-  ssv_uint offset = is_short ? ((v >> 16u) & 0x1FFFu) : ((v & 0x1FFFFFFFu) | ((code & 1u) << 29u));
+  ssv_uint offset = ssvdag_pointer_at(buf, node + 1u + ssvdag_pointer_halves_before(h, slot), code, tag);
   ssv_uint child_level = level + 1u;
   ssv_uint scale = (child_level + 1u == ssvdag_level_count(buf) && ssvdag_leaf2(buf) == 0u) ? 4u : 1u;
   return ssvdag_level_start(buf, child_level) + offset * scale;
@@ -100,15 +105,20 @@ SSV_FUNC void ssvdag_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SSV_
     hi = ssv_read32(buf, (node >> 1u) + 1u);
     return;
   }
-  ssv_uint level = ssvdag_level_count(buf) - 2u;
+  /* The present slots only, lowest first, their pointers read in turn (they are stored
+     in that order): one header read and one level start for the node. */
   ssv_uint h = ssv_read16(buf, node);
+  ssv_uint start = ssvdag_level_start(buf, ssvdag_level_count(buf) - 1u);
+  ssv_uint p = node + 1u;
   ssv_uint w0 = 0u;
   ssv_uint w1 = 0u;
-  for (ssv_uint s = 0u; s < 8u; ++s) {
-    if (((h >> (2u * s)) & 3u) == 0u) continue;
+  for (ssv_uint m = ssvdag_header_mask(h); m != 0u; m = m & (m - 1u)) {
+    ssv_uint s = ssv_findlsb(m);
+    ssv_uint code = (h >> (2u * s)) & 3u;
     ssv_uint tag;
-    ssv_uint child = ssvdag_child(buf, level, node, s, tag);
-    ssv_uint g = ssv_reflect8(ssv_read16(buf, child) & 0xFFu, tag);
+    ssv_uint offset = ssvdag_pointer_at(buf, p, code, tag);
+    p = p + (code == 1u ? 1u : 2u);
+    ssv_uint g = ssv_reflect8(ssv_read16(buf, start + offset) & 0xFFu, tag);
     if (s < 4u)
       w0 = w0 | (g << (8u * s));
     else

@@ -37,7 +37,7 @@ SSV_FUNC ssv_uint svdag_pack_flags(ssv_uint root_tag, ssv_uint leaf2) { return r
 SSV_FUNC ssv_uint svdag_pack_tag(ssv_uint slot, ssv_uint tag) { return tag << (8u + 3u * slot); }
 
 SSV_FUNC ssv_uint svdag_root(SSV_BUF buf) { return SVDAG_ROOT_WORD; }
-SSV_FUNC ssv_uint svdag_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 7u; }
+SSV_FUNC ssv_uint svdag_root_tag(SSV_BUF buf) { return ssv_read_head32(buf, 1u) & 7u; }
 
 SSV_FUNC ssv_uint svdag_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) {
   return ssv_read32(buf, node) & 0xFFu;
@@ -59,7 +59,7 @@ SSV_FUNC ssv_uint svdag_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_ui
   return ssv_read32(buf, svdag_pointer_word(header, node, slot));
 }
 
-SSV_FUNC ssv_uint svdag_leaf2(SSV_BUF buf) { return (ssv_read32(buf, 1u) & SVDAG_FLAG_LEAF2) != 0u ? 1u : 0u; }
+SSV_FUNC ssv_uint svdag_leaf2(SSV_BUF buf) { return (ssv_read_head32(buf, 1u) & SVDAG_FLAG_LEAF2) != 0u ? 1u : 0u; }
 
 /* The 4^3 brick of the level L-2 node at `node`: stored, or gathered from its 2^3 grids,
    each mirrored by its pointer's tag (header padding, 0 in SVDAG). Byte s = child slot s. */

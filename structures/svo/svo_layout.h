@@ -17,7 +17,7 @@
 
 #define SVO_COUNT_SATURATED 0xFFFFFFFFu
 
-SSV_FUNC ssv_uint svo_level_count(SSV_BUF buf) { return ssv_read32(buf, 0u); }
-SSV_FUNC ssv_uint svo_level_bytes(SSV_BUF buf, ssv_uint level) { return ssv_read32(buf, 1u + level); }
+SSV_FUNC ssv_uint svo_level_count(SSV_BUF buf) { return ssv_read_head32(buf, 0u); }
+SSV_FUNC ssv_uint svo_level_bytes(SSV_BUF buf, ssv_uint level) { return ssv_read_head32(buf, 1u + level); }
 
 #endif

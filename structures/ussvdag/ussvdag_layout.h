@@ -10,7 +10,7 @@
 #include "structures/svdag/svdag_layout.h"
 
 SSV_FUNC ssv_uint ussvdag_root(SSV_BUF buf) { return SVDAG_ROOT_WORD; }
-SSV_FUNC ssv_uint ussvdag_root_tag(SSV_BUF buf) { return ssv_read32(buf, 1u) & 7u; }
+SSV_FUNC ssv_uint ussvdag_root_tag(SSV_BUF buf) { return ssv_read_head32(buf, 1u) & 7u; }
 
 SSV_FUNC ssv_uint ussvdag_child_mask(SSV_BUF buf, ssv_uint level, ssv_uint node) {
   return ssv_read32(buf, node) & 0xFFu;
