@@ -107,8 +107,11 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     double sx0 = 1e300, sx1 = -1e300, sy0 = 1e300, sy1 = -1e300;
     bool any = false;
     auto add = [&](double x, double y, double z) {
-      sx0 = std::min(sx0, x / z), sx1 = std::max(sx1, x / z);
-      sy0 = std::min(sy0, y / z), sy1 = std::max(sy1, y / z);
+      // One division a point (the rectangle is rounded out by 0.01 pixel below, far more
+      // than the two roundings of x * (1 / z) against x / z).
+      const double rz = 1.0 / z;
+      sx0 = std::min(sx0, x * rz), sx1 = std::max(sx1, x * rz);
+      sy0 = std::min(sy0, y * rz), sy1 = std::max(sy1, y * rz);
       any = true;
     };
     for (int i = 0; i < 8; ++i)
@@ -148,11 +151,18 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
       elo[a] = float(lo[a] - 0.25) - o[a], ehi[a] = float(hi[a] + 0.25) - o[a];
       slo[a] = float(lo[a] + 0.25) - o[a], shi[a] = float(hi[a] - 0.25) - o[a];
     }
+    // The buffers through local pointers: a store to closed_px (bytes) may alias any
+    // memory, so the vectors' own pointers, read through the closure, would be loaded again
+    // at every pixel.
+    float* const fst = first.data();
+    uint8_t* const cls = closed_px.data();
+    int* const opn = open.data();
+    const float *const vx = ix.data(), *const vy = iy.data(), *const vz = iz.data();
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const size_t p = size_t(y - y_begin) * W + size_t(x);
-        if (closed_px[p]) continue;
-        const float inv[3] = {ix[p], iy[p], iz[p]};
+        if (cls[p]) continue;
+        const float inv[3] = {vx[p], vy[p], vz[p]};
         float tn = 0, tf = kOpen, sn = 0, sf = kOpen;
         bool miss = false, inside = true;
         for (int a = 0; a < 3; ++a) {
@@ -169,10 +179,10 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
           sf = std::min(sf, std::max(u1, u2));
         }
         if (miss || !(tn <= tf)) continue;
-        first[p] = std::min(first[p], tn);
+        fst[p] = std::min(fst[p], tn);
         if (inside && sn < sf) {
-          closed_px[p] = 1;
-          --open[size_t(y / kTile - ty_begin) * tiles_x + size_t(x / kTile)];
+          cls[p] = 1;
+          --opn[size_t(y / kTile - ty_begin) * tiles_x + size_t(x / kTile)];
         }
       }
   };
