@@ -112,6 +112,7 @@ Action add_render(CLI::App& app) {
                         {"start_pass", start_pass_name(r)},
                         {"beam", beam_json(r)},
                         {"beam_setup_seconds", r.beam_setup_seconds},
+                        {"splat_setup_seconds", r.splat_setup_seconds},
                         {"image", o->out}};
     if (o->json)
       std::printf("%s\n", j.dump().c_str());

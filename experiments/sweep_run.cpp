@@ -485,6 +485,7 @@ nlohmann::json trace_record(const TracedRun& t) {
           {"start_pass", start_pass_name(o)},
           {"beam", beam_json(o)},
           {"beam_setup_seconds", o.beam_setup_seconds},
+          {"splat_setup_seconds", o.splat_setup_seconds},
           {"hit_voxel_hash", hex64(hit_voxel_hash(o.hits))}};
 }
 

@@ -26,6 +26,7 @@ struct SsvHit;
 }  // namespace rt
 struct SplatCamera;
 struct SplatScratch;
+struct SplatBoxes;
 
 // The graph of the one reduction (builders/reduce) that a structure is encoded from. A
 // structure that merges more (a larger symmetry group, say) reduces one of these further
@@ -62,15 +63,18 @@ using OccupancyFn = std::vector<uint32_t> (*)(const Structure& s, int depth);
 // the image rows [y_begin, y_end).
 using SplatFn = void (*)(const Structure& s, const SplatCamera& c, std::span<const rt::SsvRay> rays, int y_begin, int y_end,
                          SplatScratch& scratch, std::span<float> start);
+// The boxes of the structure's nodes that the splat pass fills (raytrace/cpu/splat.h).
+using SplatBoxesFn = SplatBoxes (*)(const Structure& s);
 // A format's tracer: all compiled from the generic sources for its traits
 // (`trace_with<Traits>`); null for a storage-only structure.
 struct Tracer {
   TraceFn rays = nullptr;
   OccupancyFn occupancy = nullptr;
   SplatFn splat = nullptr;
+  SplatBoxesFn splat_boxes = nullptr;
   constexpr Tracer() = default;
   constexpr Tracer(std::nullptr_t) {}
-  constexpr Tracer(TraceFn r, OccupancyFn o, SplatFn p) : rays(r), occupancy(o), splat(p) {}
+  constexpr Tracer(TraceFn r, OccupancyFn o, SplatFn p, SplatBoxesFn b) : rays(r), occupancy(o), splat(p), splat_boxes(b) {}
 };
 
 struct FormatEntry {

@@ -145,6 +145,7 @@ AccuracyResult measure_accuracy(const Structure& s, const EmbreeScene& mesh, dou
   std::vector<float> mesh_t(rays.size());
   PrimaryTrace primary(s, req.view, req.width, req.height, threads, req.beam, req.splat);
   r.start_pass = primary.start_pass_name();
+  r.splat_setup_seconds = primary.splat_setup_seconds();
   for (int f = 0; f < std::max(1, req.frames); ++f) {
     auto t = Clock::now();
     primary.trace_into(s, rays, hits);
@@ -237,6 +238,7 @@ nlohmann::json accuracy_json(const std::string& scene, const AccuracyLevel& leve
           {"mesh_rays_per_second", r.mesh_rays_per_second()},
           {"voxel_tracer", r.start_pass == "none" ? std::string("C++ reference tracer") : "C++ reference tracer, " + r.start_pass + " pass"},
           {"start_pass", r.start_pass},
+          {"splat_setup_seconds", r.splat_setup_seconds},
           {"mesh_tracer", EmbreeScene::version() + " (" + embree_mode_name(req.embree_mode) + ", robust)"},
           {"max_iterations", r.max_iterations},
           {"bound_reached", r.bound_reached},

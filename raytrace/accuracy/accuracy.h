@@ -91,6 +91,7 @@ struct AccuracyResult {
   uint64_t max_iterations = 0;   // voxel tracer, largest loop count of any ray
   bool bound_reached = false;    // voxel tracer hit its iteration bound (a bug if ever true)
   std::string start_pass;        // the voxel tracer's start pass: "splat", "beam" or "none"
+  double splat_setup_seconds = 0;  // the splat's node boxes, built before the frames
   double voxel_rays_per_second() const { return voxel_seconds > 0 ? double(rays) / voxel_seconds : 0.0; }
   double mesh_rays_per_second() const { return mesh_seconds > 0 ? double(rays) / mesh_seconds : 0.0; }
   // Voxel trace time over Embree trace time (> 1: the voxel tracer is slower).

@@ -87,8 +87,38 @@ std::vector<float> beam_starts(const BeamGrid& g, std::span<const SsvRay> tile_r
 SplatPass::SplatPass(const SplatCamera& c, int threads)
     : cam_(c), bands_(size_t(std::clamp(threads, 1, std::max(1, c.height)))) {}
 
+const uint64_t* SplatBoxes::find(int depth, uint32_t node) const {
+  if (slots.empty()) return nullptr;
+  const uint64_t k = key(depth, node), mask = slots.size() - 1;
+  for (uint64_t i = (k * 0x9E3779B97F4A7C15ull) >> 20 & mask;; i = (i + 1) & mask) {
+    if (slots[i].key == k) return &slots[i].box;
+    if (slots[i].key == 0) return nullptr;
+  }
+}
+
+void SplatBoxes::insert(int depth, uint32_t node, uint64_t box) {
+  if (2 * (count + 1) > slots.size()) {  // at most half full
+    SplatBoxes bigger;
+    bigger.slots.assign(std::max<size_t>(1024, 2 * slots.size()), Slot{});
+    for (const Slot& e : slots)
+      if (e.key) bigger.insert(int((e.key - 1) >> 32), uint32_t(e.key - 1), e.box);
+    *this = std::move(bigger);
+  }
+  const uint64_t k = key(depth, node), mask = slots.size() - 1;
+  uint64_t i = (k * 0x9E3779B97F4A7C15ull) >> 20 & mask;
+  while (slots[i].key != 0 && slots[i].key != k) i = (i + 1) & mask;
+  if (slots[i].key == 0) ++count;
+  slots[i] = Slot{k, box};
+}
+
+void SplatPass::prepare(const Structure& s) {
+  boxes_ = std::make_shared<const SplatBoxes>(traced(s).trace.splat_boxes(s));
+  prepared_ = &s;
+}
+
 void SplatPass::starts_into(const Structure& s, std::span<const SsvRay> rays, std::span<float> out) {
   if (bands_.empty()) throw UsageError("splat: a pass without a camera");
+  for (SplatScratch& b : bands_) b.boxes = prepared_ == &s ? boxes_.get() : nullptr;
   const auto splat = traced(s).trace.splat;
   const int n = int(bands_.size()), h = cam_.height;
   std::vector<std::thread> pool;

@@ -3,6 +3,7 @@
 // format, over the same layout headers the GLSL tracer includes.
 #include <cstdint>
 #include <span>
+#include <memory>
 #include <vector>
 
 #include "structures/structure.h"
@@ -55,11 +56,28 @@ struct SplatCamera {
   double th = 1, aspect = 1;
   int width = 0, height = 0;
 };
+// The box of the voxels of the nodes some levels above the bricks, in the node's stored
+// frame, by (depth, node): built before the frames (raytrace/cpu/splat.h, splat_boxes).
+// Open addressing; a box packs its low and high corners per axis in units of
+// max(1, side / 1024), rounded outwards (10 bits a low, 11 a high coordinate).
+struct SplatBoxes {
+  struct Slot {
+    uint64_t key = 0;  // 0: empty
+    uint64_t box = 0;
+  };
+  std::vector<Slot> slots;  // key and box side by side: one cache line a lookup
+  size_t count = 0;
+  // The packed box of the node, or nullptr.
+  const uint64_t* find(int depth, uint32_t node) const;
+  void insert(int depth, uint32_t node, uint64_t box);
+  static uint64_t key(int depth, uint32_t node) { return ((uint64_t(depth) << 32) | node) + 1; }
+};
 // What one band of rows of the splat pass works in, kept across frames.
 struct SplatScratch {
   std::vector<float> first, ix, iy, iz;
   std::vector<uint8_t> closed;
   std::vector<int> open;
+  const SplatBoxes* boxes = nullptr;  // the pass's, or none
 };
 // The splat pass of one camera: per pixel of its primary rays `rays` (row-major), a time
 // before which the ray hits nothing, +inf where it hits nothing at all, into `out`; the
@@ -68,11 +86,16 @@ class SplatPass {
  public:
   SplatPass() = default;
   SplatPass(const SplatCamera& c, int threads);
+  // Builds the structure's node boxes (timed apart by the caller); without it the pass
+  // fills each node's present children's box.
+  void prepare(const Structure& s);
   void starts_into(const Structure& s, std::span<const SsvRay> rays, std::span<float> out);
 
  private:
   SplatCamera cam_;
   std::vector<SplatScratch> bands_;
+  std::shared_ptr<const SplatBoxes> boxes_;
+  const Structure* prepared_ = nullptr;
 };
 
 // A ray from world space into the structure's grid space, with its reciprocal direction.

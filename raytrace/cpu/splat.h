@@ -7,7 +7,10 @@
 // that of the node's present children (of a brick, its non-empty 2^3 blocks): it holds
 // all the node holds and lies inside the node, so what follows holds for it as for the
 // node's, and rays start nearer their hit (conference 8K^3 `center`: 6.5 iterations a
-// primary ray instead of 8.9). A pixel whose ray passes the box shrunk by a quarter voxel
+// primary ray instead of 8.9). A node at least kBoxLevelsAbove levels above the bricks fills
+// the box of its voxels instead (splat_boxes, built once per view before the frames), which
+// holds and lies inside the same: 4.6 iterations there, 5.7 instead of 12.2 at 64K^3. A
+// pixel whose ray passes the box shrunk by a quarter voxel
 // is closed: no later node can give it an earlier start, so a node whose pixels are all
 // closed is skipped with its subtree.
 //
@@ -39,6 +42,90 @@ namespace ssv::rt {
 // 64K^3 and the bunny `overview` at 8K^3 (raytrace/README.md): a smaller node costs more
 // visits than the walk's steps it saves, a larger one more steps.
 constexpr int kSplatPixels = 32;
+// Nodes at least this many levels above the bricks are filled with their voxels' box
+// (splat_boxes); lower ones, the most numerous, with their present children's.
+constexpr int kBoxLevelsAbove = 2;
+
+// A box [lo, hi) per axis inside a node of side `side` (voxels, relative to its low corner),
+// packed for SplatBoxes: units of max(1, side / 1024), the low corner rounded down, the high
+// one up, so the unpacked box holds the packed one.
+inline uint64_t pack_box(const int64_t lo[3], const int64_t hi[3], int64_t side) {
+  const int64_t u = std::max<int64_t>(1, side >> 10);
+  uint64_t v = 0;
+  for (int a = 0; a < 3; ++a) v |= (uint64_t(lo[a] / u) | (uint64_t((hi[a] + u - 1) / u) << 10)) << (21 * a);
+  return v;
+}
+inline void unpack_box(uint64_t v, int64_t side, int64_t lo[3], int64_t hi[3]) {
+  const int64_t u = std::max<int64_t>(1, side >> 10);
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = int64_t((v >> (21 * a)) & 1023u) * u;
+    hi[a] = std::min(side, int64_t((v >> (21 * a + 10)) & 2047u) * u);
+  }
+}
+// The box through transform `state` (the node seen in the walk's frame): actual axis a is
+// stored axis sigma(a), mirrored where the stored slot of actual slot 0 has that bit.
+template <class T>
+void transform_box(ssv_uint state, int64_t side, const int64_t lo[3], const int64_t hi[3], int64_t olo[3], int64_t ohi[3]) {
+  const ssv_uint s0 = T::slot_of(state, 0);
+  for (int a = 0; a < 3; ++a) {
+    const ssv_uint bit = T::slot_of(state, 1u << a) ^ s0;
+    const int sa = bit == 1u ? 0 : bit == 2u ? 1 : 2;
+    if ((s0 & bit) != 0u)
+      olo[a] = side - hi[sa], ohi[a] = side - lo[sa];
+    else
+      olo[a] = lo[sa], ohi[a] = hi[sa];
+  }
+}
+
+// The boxes of the nodes of `s` at least kBoxLevelsAbove levels above the bricks, each the
+// union of its children's boxes (a brick's: of its voxels) through their pointers'
+// transforms and moved to their slots, so each holds all the node's voxels and lies inside
+// it: bottom-up over the DAG, each stored node once (a node between them and the bricks is
+// computed at each reference, which keeps its level, the largest, out of the table).
+template <class F>
+SplatBoxes splat_boxes(const Structure& s) {
+  using T = Traversal<F>;
+  const ssv_buf_t b{s.words().data()};
+  const int levels = s.info().levels, finest = levels - 2;
+  SplatBoxes out;
+  // Box of the node at depth d in its stored frame.
+  auto box = [&](auto&& self, int d, ssv_uint node, int64_t lo[3], int64_t hi[3]) -> void {
+    const int64_t side = int64_t(1) << (levels - d);
+    if (d == finest) {
+      ssv_uint wlo, whi;
+      F::leaf(b, node, wlo, whi);
+      for (int a = 0; a < 3; ++a) lo[a] = 4, hi[a] = 0;
+      for (ssv_uint v = 0; v < 64; ++v) {
+        if ((((v < 32u ? wlo : whi) >> (v & 31u)) & 1u) == 0u) continue;
+        const int64_t c[3] = {int64_t((v & 1) | ((v >> 3) & 1) << 1), int64_t(((v >> 1) & 1) | ((v >> 4) & 1) << 1),
+                              int64_t(((v >> 2) & 1) | ((v >> 5) & 1) << 1)};
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a] + 1);
+      }
+      return;
+    }
+    const bool kept = d <= finest - kBoxLevelsAbove;  // only these are stored (and looked up)
+    if (const uint64_t* v = kept ? out.find(d, node) : nullptr) return unpack_box(*v, side, lo, hi);
+    for (int a = 0; a < 3; ++a) lo[a] = side, hi[a] = 0;
+    const int64_t half = side / 2;
+    for (ssv_uint slot = 0; slot < 8; ++slot) {
+      if (!F::has_child(b, ssv_uint(d), node, slot)) continue;
+      ssv_uint tag;
+      const ssv_uint child = F::child(b, ssv_uint(d), node, slot, tag);
+      int64_t clo[3], chi[3], tlo[3], thi[3];
+      self(self, d + 1, child, clo, chi);
+      transform_box<T>(T::compose(0, tag), half, clo, chi, tlo, thi);
+      for (int a = 0; a < 3; ++a) {
+        const int64_t off = ((slot >> a) & 1u) * half;
+        lo[a] = std::min(lo[a], off + tlo[a]), hi[a] = std::max(hi[a], off + thi[a]);
+      }
+    }
+    if (kept) out.insert(d, node, pack_box(lo, hi, side));
+    unpack_box(pack_box(lo, hi, side), side, lo, hi);  // the stored box, rounded outwards
+  };
+  int64_t lo[3], hi[3];
+  if (finest > 0) box(box, 0, F::root(b), lo, hi);
+  return out;
+}
 
 // Rows [y_begin, y_end) of the image: each band's pixels are its own, so bands may run on
 // threads of their own.
@@ -187,6 +274,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
       }
   };
   const int finest = levels - 2;
+  const SplatBoxes* const boxes = scratch.boxes;
   // The actual slots of the node's present children; of a brick, of its non-empty 2^3 blocks.
   auto present = [&](int d, ssv_uint node, ssv_uint state) {
     ssv_uint stored = 0;  // by stored slot
@@ -211,6 +299,19 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     if (!rect(rlo, rhi, x0, x1, y0, y1) || closed(x0, x1, y0, y1)) return;
     const double half = 0.5 * side;
     if (d == finest || (x1 - x0 + 1) * (y1 - y0 + 1) <= kSplatPixels) {
+      double vlo[3], vhi[3];
+      bool tight = false;
+      if (d <= finest - kBoxLevelsAbove && boxes != nullptr) {
+        // The box of the node's voxels (splat_boxes), through the node's transform.
+        if (const uint64_t* v = boxes->find(d, node)) {
+          const int64_t iside = int64_t(1) << (levels - d);
+          int64_t slo[3], shi[3], tlo[3], thi[3];
+          unpack_box(*v, iside, slo, shi);
+          transform_box<T>(state, iside, slo, shi, tlo, thi);
+          for (int a = 0; a < 3; ++a) vlo[a] = lo[a] + double(tlo[a]), vhi[a] = lo[a] + double(thi[a]);
+          tight = true;
+        }
+      }
       const ssv_uint occ = present(d, node, state);
       double plo[3], phi[3];
       for (int a = 0; a < 3; ++a) {
@@ -218,7 +319,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
         plo[a] = (occ & low) != 0u ? lo[a] : lo[a] + half;
         phi[a] = (occ & ~low) != 0u ? hi[a] : hi[a] - half;
       }
-      return fill(plo, phi, x0, x1, y0, y1);
+      return tight ? fill(vlo, vhi, x0, x1, y0, y1) : fill(plo, phi, x0, x1, y0, y1);
     }
     const ssv_uint near = (e[0] >= lo[0] + half ? 1u : 0u) | (e[1] >= lo[1] + half ? 2u : 0u) | (e[2] >= lo[2] + half ? 4u : 0u);
     for_each_child<F>(b, d, node, state, near, [&](ssv_uint a, ssv_uint child, ssv_uint cs) {

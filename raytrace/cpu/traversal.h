@@ -137,11 +137,13 @@ namespace rt {
 template <class F>
 void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay> rays, int y_begin, int y_end,
                 SplatScratch& scratch, std::span<float> start);
+template <class F>
+SplatBoxes splat_boxes(const Structure& s);
 }  // namespace rt
 
 // What a traversable structure registers as its tracer: `.trace = trace_with<Traits>`.
 template <class F>
-inline constexpr Tracer trace_with{&trace_rays_with<F>, &rt::coarse_occupancy<F>, &rt::splat_rows<F>};
+inline constexpr Tracer trace_with{&trace_rays_with<F>, &rt::coarse_occupancy<F>, &rt::splat_rows<F>, &rt::splat_boxes<F>};
 
 }  // namespace ssv
 

@@ -230,7 +230,12 @@ PrimaryTrace::PrimaryTrace(const Structure& s, const View& v, int width, int hei
                            bool splat)
     : width_(width), height_(height), threads_(threads), beam_on_(start_pass && !splat), splat_(start_pass && splat) {
   const GridSpec& g = s.info().grid;
-  if (splat_) splats_ = SplatPass(splat_camera(v, g, width, height), threads);
+  if (splat_) {
+    splats_ = SplatPass(splat_camera(v, g, width, height), threads);
+    const auto t0 = std::chrono::steady_clock::now();
+    splats_.prepare(s);
+    splat_setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   if (beam_on_) {
     const auto t0 = std::chrono::steady_clock::now();
     beam_ = ssv::beam_grid(s);

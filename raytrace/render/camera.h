@@ -73,6 +73,7 @@ class PrimaryTrace {
   const char* start_pass_name() const { return splat_ ? "splat" : beam_on_ ? "beam" : "none"; }
   const BeamGrid& beam_grid() const { return beam_; }
   double beam_setup_seconds() const { return beam_setup_seconds_; }
+  double splat_setup_seconds() const { return splat_setup_seconds_; }  // its node boxes
 
  private:
   int width_, height_, threads_;
@@ -81,6 +82,7 @@ class PrimaryTrace {
   BeamGrid beam_;
   BeamRays tile_rays_;
   double beam_setup_seconds_ = 0;
+  double splat_setup_seconds_ = 0;
   std::vector<float> starts_;  // kept across frames
 };
 // The camera origin and light position in grid space.

@@ -48,6 +48,9 @@ struct RenderOutput {
   bool splat = false;  // the splat pass gave the starts (CPU backend)
   uint32_t beam_cells = 0, beam_coarsest_cells = 0;
   double beam_setup_seconds = 0;
+  // The splat pass, when on: the seconds taken once per view to build the boxes of the
+  // structure's nodes it fills (raytrace/cpu/splat.h; outside the frame times).
+  double splat_setup_seconds = 0;
   bool bound_reached = false;     // some ray hit the iteration bound (a bug if ever true)
 };
 

@@ -101,6 +101,7 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   out.rgba.assign(n, 0);
   PrimaryTrace primary(s, req.view, req.width, req.height, req.threads, req.beam, req.splat);
   out.splat = primary.splat();
+  out.splat_setup_seconds = primary.splat_setup_seconds();
   out.beam = primary.beam();
   if (out.beam) {
     out.beam_setup_seconds = primary.beam_setup_seconds();

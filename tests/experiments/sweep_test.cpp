@@ -266,7 +266,7 @@ TEST_F(Sweep, ShardsPartitionTheRunsAndMergeToTheSameRecords) {
       j->erase("build");
       if ((*j)["trace"].is_object())
         for (const char* k : {"frame_seconds", "frame_cpu_seconds", "warmup_frame_seconds", "median_frame_seconds",
-                              "fps", "rays_per_second", "beam_setup_seconds"})
+                              "fps", "rays_per_second", "beam_setup_seconds", "splat_setup_seconds"})
           (*j)["trace"].erase(k);
       (*j)["input"].erase("path");
     }
