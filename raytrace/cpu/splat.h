@@ -119,8 +119,9 @@ SplatBoxes splat_boxes(const Structure& s) {
         lo[a] = std::min(lo[a], off + tlo[a]), hi[a] = std::max(hi[a], off + thi[a]);
       }
     }
-    if (kept) out.insert(d, node, pack_box(lo, hi, side));
-    unpack_box(pack_box(lo, hi, side), side, lo, hi);  // the stored box, rounded outwards
+    const uint64_t packed = pack_box(lo, hi, side);
+    if (kept) out.insert(d, node, packed);
+    unpack_box(packed, side, lo, hi);  // the stored box, rounded outwards
   };
   int64_t lo[3], hi[3];
   if (finest > 0) box(box, 0, F::root(b), lo, hi);
