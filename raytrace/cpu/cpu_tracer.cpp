@@ -111,9 +111,13 @@ void SplatBoxes::insert(int depth, uint32_t node, uint64_t box) {
   slots[i] = Slot{k, box};
 }
 
-void SplatPass::prepare(const Structure& s) {
-  boxes_ = std::make_shared<const SplatBoxes>(traced(s).trace.splat_boxes(s));
-  prepared_ = &s;
+std::shared_ptr<const SplatBoxes> splat_boxes_of(const Structure& s) {
+  return std::make_shared<const SplatBoxes>(traced(s).trace.splat_boxes(s));
+}
+
+void SplatPass::prepare(const Structure& s, std::shared_ptr<const SplatBoxes> boxes) {
+  boxes_ = std::move(boxes);
+  prepared_ = boxes_ ? &s : nullptr;
 }
 
 void SplatPass::starts_into(const Structure& s, std::span<const SsvRay> rays, std::span<float> out) {

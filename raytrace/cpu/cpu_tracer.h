@@ -72,6 +72,9 @@ struct SplatBoxes {
   void insert(int depth, uint32_t node, uint64_t box);
   static uint64_t key(int depth, uint32_t node) { return ((uint64_t(depth) << 32) | node) + 1; }
 };
+// The node boxes of `s` (raytrace/cpu/splat.h, splat_boxes): from the structure alone, so
+// one table serves every view of it.
+std::shared_ptr<const SplatBoxes> splat_boxes_of(const Structure& s);
 // What one band of rows of the splat pass works in, kept across frames.
 struct SplatScratch {
   std::vector<float> first, ix, iy, iz;
@@ -86,9 +89,10 @@ class SplatPass {
  public:
   SplatPass() = default;
   SplatPass(const SplatCamera& c, int threads);
-  // Builds the structure's node boxes (timed apart by the caller); without it the pass
-  // fills each node's present children's box.
-  void prepare(const Structure& s);
+  // Uses the structure's node boxes (splat_boxes_of, built apart and timed by the caller,
+  // shareable between the passes of several views); without them the pass fills each
+  // node's present children's box.
+  void prepare(const Structure& s, std::shared_ptr<const SplatBoxes> boxes);
   void starts_into(const Structure& s, std::span<const SsvRay> rays, std::span<float> out);
 
  private:

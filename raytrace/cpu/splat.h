@@ -3,7 +3,7 @@
 // to back from the eye, each projected to the pixels whose rays may enter it; a node small
 // on screen (at most kSplatPixels pixels) or at the brick level is splatted: each of
 // those pixels whose ray enters its box (enlarged by a quarter voxel) keeps the least
-// such entry time, less two voxels, as its start (ssv_trace_from). The box splatted is
+// such entry time, less half a voxel, as its start (ssv_trace_from). The box splatted is
 // that of the node's present children (of a brick, its non-empty 2^3 blocks): it holds
 // all the node holds and lies inside the node, so what follows holds for it as for the
 // node's, and rays start nearer their hit (conference 8K^3 `center`: 6.5 iterations a
@@ -328,9 +328,16 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     });
   };
   visit(visit, 0, F::root(b), T::compose(0, F::root_tag(b)), 0, 0, 0);
-  // The beam pass's margin before the entry (beam.h).
-  for (size_t i = 0; i < np; ++i)
-    start[p0 + i] = first[i] == kOpen ? kOpen : std::max(0.0f, first[i] - Beam::ssv_start_margin(rays[p0 + i]));
+  // Half a voxel before the entry (the time of half a step on the ray's major axis): slack
+  // beyond the quarter voxel of the enlarged box, which alone absorbs the rounding of both
+  // the entry and the walk's times (the splat tests pass without it, from eyes six grid
+  // widths from a 2^18 grid, and fail with the start a fifth of a voxel later than the
+  // enlarged box's entry). The beam's two voxels cost conference 8K^3 0.6 iterations a ray.
+  for (size_t i = 0; i < np; ++i) {
+    const SsvRay& r = rays[p0 + i];
+    const float half_step = 0.5f * std::min({std::abs(r.ix), std::abs(r.iy), std::abs(r.iz)});
+    start[p0 + i] = first[i] == kOpen ? kOpen : std::max(0.0f, first[i] - half_step);
+  }
 }
 
 }  // namespace ssv::rt

@@ -226,28 +226,38 @@ SplatCamera splat_camera(const View& v, const GridSpec& g, int width, int height
   return s;
 }
 
+StartPassSetup start_pass_setup(const Structure& s, bool start_pass, bool splat) {
+  StartPassSetup out;
+  if (!start_pass) return out;
+  const auto t0 = std::chrono::steady_clock::now();
+  out.structure = &s;
+  out.splat = splat;
+  if (splat)
+    out.boxes = splat_boxes_of(s);
+  else
+    out.beam = std::make_shared<const BeamGrid>(ssv::beam_grid(s));
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
 PrimaryTrace::PrimaryTrace(const Structure& s, const View& v, int width, int height, int threads, bool start_pass,
-                           bool splat)
+                           bool splat, const StartPassSetup* setup)
     : width_(width), height_(height), threads_(threads), beam_on_(start_pass && !splat), splat_(start_pass && splat) {
+  if (setup && start_pass && (setup->structure != &s || setup->splat != splat))
+    throw UsageError("PrimaryTrace: a start pass setup of another structure or pass");
+  setup_ = setup && start_pass ? *setup : start_pass_setup(s, start_pass, splat);
   const GridSpec& g = s.info().grid;
   if (splat_) {
     splats_ = SplatPass(splat_camera(v, g, width, height), threads);
-    const auto t0 = std::chrono::steady_clock::now();
-    splats_.prepare(s);
-    splat_setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    splats_.prepare(s, setup_.boxes);
   }
-  if (beam_on_) {
-    const auto t0 = std::chrono::steady_clock::now();
-    beam_ = ssv::beam_grid(s);
-    beam_setup_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    tile_rays_ = beam_rays(v, g, width, height, beam_.side);
-  }
+  if (beam_on_) tile_rays_ = beam_rays(v, g, width, height, setup_.beam->side);
   if (start_pass) starts_.resize(size_t(width) * size_t(height));
 }
 
 void PrimaryTrace::trace_into(const Structure& s, std::span<const SsvRay> rays, std::span<SsvHit> out) {
   if (splat_) splats_.starts_into(s, rays, starts_);
-  if (beam_on_) beam_pixel_starts_into(beam_, tile_rays_, width_, height_, threads_, starts_);
+  if (beam_on_) beam_pixel_starts_into(*setup_.beam, tile_rays_, width_, height_, threads_, starts_);
   trace_rays_into(s, rays, threads_, starts_, out);
 }
 

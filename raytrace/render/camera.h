@@ -3,6 +3,7 @@
 // JSON, in units of the root cube ([0,1]^3, y up), so they fit any resolution; each
 // scene may have its own, with generic ones for the rest.
 #include <array>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -60,29 +61,43 @@ BeamRays beam_rays(const View& v, const GridSpec& g, int width, int height, floa
 void beam_pixel_starts_into(const BeamGrid& g, const BeamRays& r, int width, int height, int threads, std::span<float> out);
 // The camera of primary_rays as the splat pass (raytrace/cpu/splat.h) projects with.
 SplatCamera splat_camera(const View& v, const GridSpec& g, int width, int height);
+// What a start pass builds from the structure alone, before any frame and for any view:
+// the splat's node boxes, or the beam's pyramid. A caller that renders one structure many
+// times (the sweep's interleaved rounds, one render a frame) builds it once and hands it
+// to each render, so that neither the frames nor their CPU time pay for it again.
+struct StartPassSetup {
+  const Structure* structure = nullptr;     // what it was built from
+  bool splat = false;                       // else the beam's
+  std::shared_ptr<const SplatBoxes> boxes;  // splat
+  std::shared_ptr<const BeamGrid> beam;     // beam
+  double seconds = 0;                       // the build's time (steady clock)
+};
+// The setup of the pass that PrimaryTrace(s, ..., start_pass, splat) runs; empty (no
+// structure) when start_pass is false.
+StartPassSetup start_pass_setup(const Structure& s, bool start_pass, bool splat);
 // A view's primary rays traced frame after frame from one start pass, chosen once
-// (render_cpu and accuracy): the splat when `splat`, else the beam (its pyramid built
-// here, timed apart), or none when `start_pass` is false.
+// (render_cpu and accuracy): the splat when `splat`, else the beam, or none when
+// `start_pass` is false; with `setup` (start_pass_setup of the same structure and pass)
+// the pass uses it, else it builds its own, timed apart.
 class PrimaryTrace {
  public:
-  PrimaryTrace(const Structure& s, const View& v, int width, int height, int threads, bool start_pass, bool splat);
+  PrimaryTrace(const Structure& s, const View& v, int width, int height, int threads, bool start_pass, bool splat,
+               const StartPassSetup* setup = nullptr);
   // One frame: the pass's starts, then the walk of every ray of primary_rays(v, ...).
   void trace_into(const Structure& s, std::span<const SsvRay> rays, std::span<SsvHit> out);
   bool splat() const { return splat_; }
   bool beam() const { return beam_on_; }
   const char* start_pass_name() const { return splat_ ? "splat" : beam_on_ ? "beam" : "none"; }
-  const BeamGrid& beam_grid() const { return beam_; }
-  double beam_setup_seconds() const { return beam_setup_seconds_; }
-  double splat_setup_seconds() const { return splat_setup_seconds_; }  // its node boxes
+  const BeamGrid& beam_grid() const { return *setup_.beam; }
+  double beam_setup_seconds() const { return beam_on_ ? setup_.seconds : 0.0; }
+  double splat_setup_seconds() const { return splat_ ? setup_.seconds : 0.0; }  // its node boxes
 
  private:
   int width_, height_, threads_;
   bool beam_on_, splat_;
   SplatPass splats_;
-  BeamGrid beam_;
+  StartPassSetup setup_;
   BeamRays tile_rays_;
-  double beam_setup_seconds_ = 0;
-  double splat_setup_seconds_ = 0;
   std::vector<float> starts_;  // kept across frames
 };
 // The camera origin and light position in grid space.

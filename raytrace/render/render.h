@@ -3,6 +3,7 @@
 // pixels that hit, and deferred shading. The CPU and GL backends share the traversal
 // and shading sources and trace identical primary rays.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ struct RenderRequest {
   // the beam with splat = false.
   bool beam = true;
   bool splat = true;
+  // The start pass's setup, built once by a caller that renders this structure many times
+  // (start_pass_setup(s, beam, splat)), or null: each render builds its own.
+  std::shared_ptr<const StartPassSetup> setup;
 };
 
 struct RenderOutput {

@@ -99,7 +99,7 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
   std::vector<SsvRay> shadow;
   std::vector<uint32_t> shadow_pixel;
   out.rgba.assign(n, 0);
-  PrimaryTrace primary(s, req.view, req.width, req.height, req.threads, req.beam, req.splat);
+  PrimaryTrace primary(s, req.view, req.width, req.height, req.threads, req.beam, req.splat, req.setup.get());
   out.splat = primary.splat();
   out.splat_setup_seconds = primary.splat_setup_seconds();
   out.beam = primary.beam();

@@ -4,8 +4,12 @@
 // next to a voxel, in one band of rows or several; and it saves steps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <vector>
 
 #include "common/errors.h"
 #include "common/morton.h"
@@ -116,6 +120,111 @@ TEST(Splat, RandomViewsOverThinGeometryKeepEveryHit) {
     }
   }
   EXPECT_LT(splat, cold);
+}
+
+// The start's margins against float rounding where it is largest: grids of 2^17 and 2^18
+// voxels seen from eyes up to six grid widths away (the times reach millions of voxels,
+// whose float steps are a sixteenth of one), aimed with narrow fields of view at small
+// shells, whose rays graze voxels at every angle. A start past the voxel a ray grazes
+// would lose that hit.
+TEST(Splat, FarEyesOverLargeGridsKeepEveryHit) {
+  test::SplitMix rng{73};
+  uint64_t cold = 0, splat = 0, hits = 0;
+  for (int levels : {17, 18}) {
+    const uint32_t n = 1u << levels;
+    std::vector<std::array<double, 3>> centres;
+    std::vector<uint64_t> codes;
+    const double radius = 6.5;
+    for (int k = 0; k < 6; ++k) {
+      std::array<double, 3> c;
+      for (int a = 0; a < 3; ++a) c[a] = 16 + rng.unit() * (n - 32);
+      centres.push_back(c);
+      for (int z = -8; z <= 8; ++z)
+        for (int y = -8; y <= 8; ++y)
+          for (int x = -8; x <= 8; ++x) {
+            const uint32_t p[3] = {uint32_t(c[0]) + x, uint32_t(c[1]) + y, uint32_t(c[2]) + z};
+            const double dx = p[0] + 0.5 - c[0], dy = p[1] + 0.5 - c[1], dz = p[2] + 0.5 - c[2];
+            if (std::abs(std::sqrt(dx * dx + dy * dy + dz * dz) - radius) < 0.7) codes.push_back(morton_encode(p[0], p[1], p[2]));
+          }
+    }
+    std::sort(codes.begin(), codes.end());
+    codes.erase(std::unique(codes.begin(), codes.end()), codes.end());
+    StructureRequest sreq;
+    sreq.formats = {Format::kSvdag, Format::kSsvdag, *parse_format("cube48pt")};
+    const test::Reduced x = test::reduce_codes(codes, levels, sreq);
+    const std::vector<Structure> structures = encode_all(x.r, x.in, sreq);
+    for (int v = 0; v < 12; ++v) {
+      const std::array<double, 3>& c = centres[size_t(v) % centres.size()];
+      RenderRequest req;
+      req.width = 48;
+      req.height = 36;
+      req.threads = 1 + v % 2;
+      // Eyes outside the cube, 1.5 to 6 widths from its centre, each towards its shell.
+      const double far = 1.5 + rng.unit() * 4.5;
+      double dir[3], len = 0;
+      for (int a = 0; a < 3; ++a) dir[a] = rng.unit() * 2 - 1, len += dir[a] * dir[a];
+      len = std::sqrt(len);
+      double dist = 0;
+      for (int a = 0; a < 3; ++a) {
+        req.view.eye[a] = 0.5 + far * dir[a] / len;
+        req.view.target[a] = c[a] / n;
+        dist += (req.view.eye[a] - req.view.target[a]) * (req.view.eye[a] - req.view.target[a]);
+      }
+      dist = std::sqrt(dist) * n;
+      req.view.fov_y_deg = 2 * std::atan((radius + 2) / dist) * 180 / M_PI;
+      for (const Structure& s : structures)
+        ASSERT_NO_FATAL_FAILURE(compare(s, req,
+                                        std::string(format_name(s.info().format)) + " L" + std::to_string(levels) +
+                                            " view " + std::to_string(v),
+                                        cold, splat));
+      RenderRequest one = req;
+      one.shadows = false;
+      one.beam = false;
+      for (const SsvHit& h : render_cpu(structures.front(), one).hits) hits += h.hit;
+    }
+  }
+  // Most of each image is its shell, or the views test nothing.
+  EXPECT_GT(hits, uint64_t(2 * 12 * 48 * 36 / 3));
+  EXPECT_LT(splat, cold);
+}
+
+// One setup (the node boxes) built apart and handed to renders of several views gives
+// every pixel the walk of a render that builds its own, and reports the setup's time; a
+// setup of another structure, or of the beam, is refused.
+TEST(Splat, ASharedSetupServesEveryView) {
+  StructureRequest sreq;
+  sreq.formats = {Format::kSvdag, Format::kSsvdag};
+  const test::Reduced x = test::reduce_scene("atrium", 9, sreq);
+  const std::vector<Structure> ss = encode_all(x.r, x.in, sreq);
+  for (const Structure& s : ss) {
+    auto setup = std::make_shared<const StartPassSetup>(start_pass_setup(s, true, true));
+    ASSERT_TRUE(setup->boxes);
+    ASSERT_GT(setup->boxes->count, 0u);
+    for (const char* cam : {"overview", "inside", "top"}) {
+      RenderRequest req;
+      req.width = 71;
+      req.height = 43;
+      req.shadows = false;
+      req.view = named_view("proc:atrium", cam);
+      const RenderOutput own = render_cpu(s, req);
+      req.setup = setup;
+      const RenderOutput shared = render_cpu(s, req);
+      ASSERT_EQ(shared.splat_setup_seconds, setup->seconds);
+      ASSERT_EQ(own.hits.size(), shared.hits.size());
+      for (size_t i = 0; i < own.hits.size(); ++i) {
+        ASSERT_NO_FATAL_FAILURE(test::expect_same_hit(own.hits[i], shared.hits[i], std::string(cam) + " pixel " + std::to_string(i)));
+        ASSERT_EQ(own.hits[i].iterations, shared.hits[i].iterations) << cam << " pixel " << i;
+      }
+    }
+  }
+  RenderRequest req;
+  req.width = 16;
+  req.height = 9;
+  req.view = named_view("proc:atrium", "overview");
+  req.setup = std::make_shared<const StartPassSetup>(start_pass_setup(ss[0], true, true));
+  EXPECT_THROW(render_cpu(ss[1], req), UsageError);
+  req.setup = std::make_shared<const StartPassSetup>(start_pass_setup(ss[0], true, false));
+  EXPECT_THROW(render_cpu(ss[0], req), UsageError);
 }
 
 TEST(Splat, RaysFromTwoEyesAreAnError) {
