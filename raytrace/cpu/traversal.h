@@ -44,7 +44,9 @@ struct Traversal {
 #define FMT_LEAF(b, n, lo, hi) F::leaf(b, n, lo, hi)
 #define FMT_COMPOSE(state, tag) compose(state, tag)
 #define FMT_SLOT(state, a) slot_of(state, a)
+#define SSV_BRICK_WALK 1
 #include "raytrace/shaders/traverse.h"
+#undef SSV_BRICK_WALK
 #undef SSV_TFUNC
 #undef SSV_PRECISE
 #undef SSV_INF
@@ -130,7 +132,15 @@ void trace_rays_with(const Structure& s, std::span<const SsvRay> rays, SsvHit* o
   // Neighbouring rays share most of their path from the root: each walk starts from the
   // stack the previous one left (traverse.h, SsvWalk), with the same result as a cold one.
   SsvWalk w = rt::Traversal<F>::ssv_walk_cold();
-  for (size_t i = 0; i < rays.size(); ++i) out[i] = rt::Traversal<F>::ssv_walk(b, levels, rays[i], tstart ? tstart[i] : 0.0f, w);
+  // A ray the start pass found to hit nothing (start +inf) gets what the walk returns for
+  // it (a miss after no iteration, the stack untouched) without its set-up: most rays of
+  // a distant view of a mesh.
+  SsvHit miss{};
+  miss.axis = 3u;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const float t0 = tstart ? tstart[i] : 0.0f;
+    out[i] = t0 == std::numeric_limits<float>::infinity() ? miss : rt::Traversal<F>::ssv_walk(b, levels, rays[i], t0, w);
+  }
 }
 
 namespace rt {

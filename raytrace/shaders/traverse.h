@@ -24,6 +24,17 @@
 
 #include "raytrace/shaders/trace_types.h"
 
+/* SSV_BRICK_WALK (the C++ tracer sets it): inside a brick the walk steps voxel by voxel
+   in a plain DDA of its own, the next plane time of each axis kept and one recomputed a
+   step, instead of a pass of the whole loop (pop, descent, exit step) per empty voxel or
+   2^3 block. Both take the same cells (a cell on an axis is the largest with tplane(c) <=
+   t; every axis whose plane the ray crosses at the least time steps with it), so the hit,
+   its time and its face are the same bit for bit, and the steps are counted as the passes
+   would be, so the loop counts agree too. GLSL keeps the one pass: on llvmpipe's SIMD lanes the inner loop made
+   frames 6-7 % slower (raytrace/README.md). */
+#ifndef SSV_BRICK_WALK
+#define SSV_BRICK_WALK 0
+#endif
 #ifndef FMT_COMPOSE
 #define FMT_COMPOSE(state, tag) ((state) ^ (tag))
 #endif
@@ -195,6 +206,10 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
     /* Descend until the cell's voxel is found set, or an empty cube of side `size`. */
     int size = 0;
     bool restart = false;
+    /* Set by the brick's walk: the ray ends inside the brick, or it left the brick (the
+       cell is the next one, fully known; the pop finds where it is). */
+    bool ended = false;
+    bool stepped = false;
     while (size == 0) {
       /* The bit of the cell that picks the child at this depth (a leaf brick: bits 1, 0). */
       int b = int(levels) - 1 - depth;
@@ -212,46 +227,91 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
         uint lo = leaf_lo;
         uint hi = leaf_hi;
         uint st = state[depth];
-        uint v = uint(cell[0] & 1) | (uint(cell[1] & 1) << 1u) | (uint(cell[2] & 1) << 2u) |
-                 (uint((cell[0] >> 1) & 1) << 3u) | (uint((cell[1] >> 1) & 1) << 4u) | (uint((cell[2] >> 1) & 1) << 5u);
-        uint k = FMT_SLOT(st, v >> 3u);
-        uint sv = (k << 3u) | FMT_SLOT(st, v & 7u);
-        if ((((sv < 32u ? lo : hi) >> (sv & 31u)) & 1u) != 0u && late && h.iterations == 1u) {
-          /* The start is already inside the voxel hit (a start time rounded onto or past
-             its entry): the time and face of that entry are the walk's from the grid
-             entry, so it starts again from there. */
-          late = false;
-          cell[0] = cell0[0];
-          cell[1] = cell0[1];
-          cell[2] = cell0[2];
-          t = 0.0;
-          depth = 0;
-          h.x = 0u;
-          h.y = 0u;
-          h.z = 0u;
-          leaf_node = 0xFFFFFFFFu;
-          restart = true;
-          size = 1;  /* leaves the descent; the exit step is skipped below */
-        } else if ((((sv < 32u ? lo : hi) >> (sv & 31u)) & 1u) != 0u) {
-          h.hit = 1u;
-          h.t = tin + t;
-          /* The entry face: at the grid entry, the entry axis; after a step, the highest
-             axis whose plane the ray crosses at t, as the exit step below crossed them
-             (an axis that did not move has its plane before t, or never crosses one). */
-          uint axis = uint(entry);
-          if (t > 0.0) {
-            for (int a = 0; a < 3; ++a)
-              if (ssv_tplane(float(cell[a]), o[a], inv[a]) == t) axis = uint(a);
+#if SSV_BRICK_WALK
+        float tn[3];
+        for (int a = 0; a < 3; ++a) tn[a] = ssv_tplane(float(cell[a] + 1), o[a], inv[a]);
+#endif
+        /* One pass, or with SSV_BRICK_WALK one per voxel of the brick the ray crosses
+           (without it the condition is a constant false: no loop is left to compile). */
+        do {
+          uint v = uint(cell[0] & 1) | (uint(cell[1] & 1) << 1u) | (uint(cell[2] & 1) << 2u) |
+                   (uint((cell[0] >> 1) & 1) << 3u) | (uint((cell[1] >> 1) & 1) << 4u) | (uint((cell[2] >> 1) & 1) << 5u);
+          uint k = FMT_SLOT(st, v >> 3u);
+          uint sv = (k << 3u) | FMT_SLOT(st, v & 7u);
+          bool set = (((sv < 32u ? lo : hi) >> (sv & 31u)) & 1u) != 0u;
+          if (set && late && h.iterations == 1u) {
+            /* The start is already inside the voxel hit (a start time rounded onto or
+               past its entry): the time and face of that entry are the walk's from the
+               grid entry, so it starts again from there. */
+            late = false;
+            cell[0] = cell0[0];
+            cell[1] = cell0[1];
+            cell[2] = cell0[2];
+            t = 0.0;
+            depth = 0;
+            h.x = 0u;
+            h.y = 0u;
+            h.z = 0u;
+            leaf_node = 0xFFFFFFFFu;
+            restart = true;
+            size = 1;  /* leaves the descent; the exit step is skipped below */
+          } else if (set) {
+            h.hit = 1u;
+            h.t = tin + t;
+            /* The entry face: at the grid entry, the entry axis; after a step, the
+               highest axis whose plane the ray crosses at t, as the steps crossed them
+               (an axis that did not move has its plane before t, or never crosses one). */
+            uint axis = uint(entry);
+            if (t > 0.0) {
+              for (int a = 0; a < 3; ++a)
+                if (ssv_tplane(float(cell[a]), o[a], inv[a]) == t) axis = uint(a);
+            }
+            h.axis = axis;
+            h.x = uint(cell[0]);
+            h.y = uint(cell[1]);
+            h.z = uint(cell[2]);
+            size = 1;
+          } else {
+#if SSV_BRICK_WALK
+            /* An empty voxel: the next one, or out of the brick (to the exit step's pop,
+               with every bit of the new cell known), or the ray ends in it. */
+            float texit = min(tn[0], min(tn[1], tn[2]));
+            h.x = uint(cell[0]);
+            h.y = uint(cell[1]);
+            h.z = uint(cell[2]);
+            if (!(texit <= tlimit) || isinf(texit)) {
+              ended = true;
+              size = 1;
+            } else {
+              /* Counted as the one pass would count it: once per voxel, or once per empty
+                 2^3 block (a step that stays in one is not counted), so the loop counts
+                 stay those of GLSL. */
+              bool block_empty = ((((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu) == 0u);
+              bool outside = false;
+              bool same_block = true;
+              for (int a = 0; a < 3; ++a) {
+                if (tn[a] == texit) {
+                  cell[a] = cell[a] + 1;
+                  if ((cell[a] & 3) == 0) outside = true;
+                  if ((cell[a] & 1) == 0) same_block = false;
+                  tn[a] = ssv_tplane(float(cell[a] + 1), o[a], inv[a]);
+                }
+              }
+              t = texit;
+              if (outside) {
+                stepped = true;
+                size = 1;
+              } else if (!(same_block && block_empty)) {
+                h.iterations += 1u;
+              }
+            }
+#else
+            /* An empty voxel or 2^3 block: left by the exit step below. */
+            uint byte = ((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu;
+            size = byte == 0u ? 2 : 1;
+#endif
           }
-          h.axis = axis;
-          h.x = uint(cell[0]);
-          h.y = uint(cell[1]);
-          h.z = uint(cell[2]);
-          size = 1;
-        } else {
-          uint byte = ((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu;
-          size = byte == 0u ? 2 : 1;
-        }
+        } while (SSV_BRICK_WALK != 0 && size == 0);
       } else {
         uint a = uint((cell[0] >> b) & 1) | (uint((cell[1] >> b) & 1) << 1u) | (uint((cell[2] >> b) & 1) << 2u);
         uint slot = FMT_SLOT(state[depth], a);
@@ -266,10 +326,16 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
         }
       }
     }
-    if (h.hit != 0u) break;
-    if (restart) {
+    if (h.hit != 0u || ended) break;
+    if (restart || stepped) {
       pending = 0u;
       unknown = 0;
+      if (stepped) {
+        bool left = false;
+        for (int a = 0; a < 3; ++a)
+          if (cell[a] >= n) left = true;
+        if (left) break;
+      }
       continue;
     }
     h.x = uint(cell[0]);
