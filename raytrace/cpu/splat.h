@@ -8,8 +8,8 @@
 // all the node holds and lies inside the node, so what follows holds for it as for the
 // node's, and rays start nearer their hit (conference 8K^3 `center`: 6.5 iterations a
 // primary ray instead of 8.9). A node at least kBoxLevelsAbove levels above the bricks fills
-// the box of its voxels instead (splat_boxes, built once per view before the frames), which
-// holds and lies inside the same: 4.6 iterations there, 5.7 instead of 12.2 at 64K^3. A
+// the box of its voxels instead (splat_boxes, built once per structure before the frames),
+// which holds and lies inside the same: 4.6 iterations there, 5.7 instead of 12.2 at 64K^3. A
 // pixel whose ray passes the box shrunk by a quarter voxel
 // is closed: no later node can give it an earlier start, so a node whose pixels are all
 // closed is skipped with its subtree.
@@ -38,13 +38,15 @@
 
 namespace ssv::rt {
 
-// Of 8, 16, 32, 64 and 128, 32 gave the fastest frames on conference `center` at 8K^3 and
-// 64K^3 and the bunny `overview` at 8K^3 (raytrace/README.md): a smaller node costs more
-// visits than the walk's steps it saves, a larger one more steps.
-constexpr int kSplatPixels = 32;
+// A smaller node costs more visits than the walk's steps it saves, a larger one more
+// steps. 32 was the fastest of 8 to 128 while a brick's empty voxels each took a pass of
+// the walk's loop; with the brick walk (traverse.h, SSV_BRICK_WALK) the steps cost less,
+// and 128 with the box table down to the level above the bricks gave the fastest frames
+// of 32, 64, 128 and 256 with one or two levels boxed (raytrace/README.md).
+constexpr int kSplatPixels = 128;
 // Nodes at least this many levels above the bricks are filled with their voxels' box
-// (splat_boxes); lower ones, the most numerous, with their present children's.
-constexpr int kBoxLevelsAbove = 2;
+// (splat_boxes); the bricks with their non-empty 2^3 blocks' box.
+constexpr int kBoxLevelsAbove = 1;
 
 // A box [lo, hi) per axis inside a node of side `side` (voxels, relative to its low corner),
 // packed for SplatBoxes: units of max(1, side / 1024), the low corner rounded down, the high
@@ -80,8 +82,8 @@ void transform_box(ssv_uint state, int64_t side, const int64_t lo[3], const int6
 // The boxes of the nodes of `s` at least kBoxLevelsAbove levels above the bricks, each the
 // union of its children's boxes (a brick's: of its voxels) through their pointers'
 // transforms and moved to their slots, so each holds all the node's voxels and lies inside
-// it: bottom-up over the DAG, each stored node once (a node between them and the bricks is
-// computed at each reference, which keeps its level, the largest, out of the table).
+// it: bottom-up over the DAG, each stored node once (a node between them and the bricks,
+// none with kBoxLevelsAbove 1, is computed at each reference).
 template <class F>
 SplatBoxes splat_boxes(const Structure& s) {
   using T = Traversal<F>;
