@@ -433,7 +433,7 @@ std::map<std::string, TracedRun> trace_interleaved(const std::vector<RunSpec>& r
     }
     // The CPU start pass's setup (the splat's node boxes, or the beam's pyramid), once per
     // structure and view group: each frame below is a render of its own, and would build
-    // it again inside its CPU time (conference 64K^3: 9 s against a 0.3 s frame).
+    // it again inside its CPU time (conference 64K^3: 4.7 s against a 0.27 s frame).
     std::vector<std::shared_ptr<const StartPassSetup>> setups(ss.size());
     if (backend == "cpu")
       for (size_t i = 0; i < ss.size(); ++i)
