@@ -303,7 +303,6 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     const double half = 0.5 * side;
     if (d == finest || (x1 - x0 + 1) * (y1 - y0 + 1) <= kSplatPixels) {
       double vlo[3], vhi[3];
-      bool tight = false;
       if (d <= finest - kBoxLevelsAbove && boxes != nullptr) {
         // The box of the node's voxels (splat_boxes), through the node's transform.
         if (const uint64_t* v = boxes->find(d, node)) {
@@ -312,17 +311,17 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
           unpack_box(*v, iside, slo, shi);
           transform_box<T>(state, iside, slo, shi, tlo, thi);
           for (int a = 0; a < 3; ++a) vlo[a] = lo[a] + double(tlo[a]), vhi[a] = lo[a] + double(thi[a]);
-          tight = true;
+          return fill(vlo, vhi, x0, x1, y0, y1);
         }
       }
+      // Else the box of its present children (no table, or a brick): only then are they read.
       const ssv_uint occ = present(d, node, state);
-      double plo[3], phi[3];
       for (int a = 0; a < 3; ++a) {
         const ssv_uint low = a == 0 ? 0x55u : (a == 1 ? 0x33u : 0x0Fu);  // slots on the low side of axis a
-        plo[a] = (occ & low) != 0u ? lo[a] : lo[a] + half;
-        phi[a] = (occ & ~low) != 0u ? hi[a] : hi[a] - half;
+        vlo[a] = (occ & low) != 0u ? lo[a] : lo[a] + half;
+        vhi[a] = (occ & ~low) != 0u ? hi[a] : hi[a] - half;
       }
-      return tight ? fill(vlo, vhi, x0, x1, y0, y1) : fill(plo, phi, x0, x1, y0, y1);
+      return fill(vlo, vhi, x0, x1, y0, y1);
     }
     const ssv_uint near = (e[0] >= lo[0] + half ? 1u : 0u) | (e[1] >= lo[1] + half ? 2u : 0u) | (e[2] >= lo[2] + half ? 4u : 0u);
     for_each_child<F>(b, d, node, state, near, [&](ssv_uint a, ssv_uint child, ssv_uint cs) {

@@ -135,8 +135,7 @@ void trace_rays_with(const Structure& s, std::span<const SsvRay> rays, SsvHit* o
   // A ray the start pass found to hit nothing (start +inf) gets what the walk returns for
   // it (a miss after no iteration, the stack untouched) without its set-up: most rays of
   // a distant view of a mesh.
-  SsvHit miss{};
-  miss.axis = 3u;
+  const SsvHit miss = rt::Traversal<F>::ssv_no_hit();
   for (size_t i = 0; i < rays.size(); ++i) {
     const float t0 = tstart ? tstart[i] : 0.0f;
     out[i] = t0 == std::numeric_limits<float>::infinity() ? miss : rt::Traversal<F>::ssv_walk(b, levels, rays[i], t0, w);

@@ -70,6 +70,22 @@ SSV_TFUNC int ssv_cell_bit(int c, int b, float o, float inv, float t) {
   return ssv_tplane(float(m), o, inv) <= t ? m : m - (1 << b);
 }
 
+/* What a walk that finds nothing returns before its first iteration (a ray that misses
+   the cube, or one whose start is past its end), and what the C++ driver gives a ray the
+   splat found to hit nothing without walking it. */
+SSV_TFUNC SsvHit ssv_no_hit() {
+  SsvHit h;
+  h.hit = 0u;
+  h.x = 0u;
+  h.y = 0u;
+  h.z = 0u;
+  h.t = 0.0;
+  h.axis = 3u;
+  h.iterations = 0u;
+  h.bound_reached = 0u;
+  return h;
+}
+
 /* The walk in the mirrored frame: all directions >= 0, inv finite or +inf. Returns the
    voxel in mirrored coordinates; the caller maps it back.
 
@@ -83,15 +99,7 @@ SSV_TFUNC int ssv_cell_bit(int c, int b, float o, float inv, float t) {
    puts the start inside that voxel, whose entry face the walk did not see, the walk
    starts again from the grid entry. */
 SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SSV_INOUT(SsvWalk) w) {
-  SsvHit h;
-  h.hit = 0u;
-  h.x = 0u;
-  h.y = 0u;
-  h.z = 0u;
-  h.t = 0.0;
-  h.axis = 3u;
-  h.iterations = 0u;
-  h.bound_reached = 0u;
+  SsvHit h = ssv_no_hit();
   int n = int(1u << levels);
   float fn = float(n);
   uint mirror = 0u;
@@ -272,6 +280,8 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
             h.z = uint(cell[2]);
             size = 1;
           } else {
+            /* The voxel's 2^3 block: empty, or not. */
+            uint byte = ((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu;
 #if SSV_BRICK_WALK
             /* An empty voxel: the next one, or out of the brick (to the exit step's pop,
                with every bit of the new cell known), or the ray ends in it. */
@@ -286,7 +296,7 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
               /* Counted as the one pass would count it: once per voxel, or once per empty
                  2^3 block (a step that stays in one is not counted), so the loop counts
                  stay those of GLSL. */
-              bool block_empty = ((((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu) == 0u);
+              bool block_empty = byte == 0u;
               bool outside = false;
               bool same_block = true;
               for (int a = 0; a < 3; ++a) {
@@ -307,7 +317,6 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
             }
 #else
             /* An empty voxel or 2^3 block: left by the exit step below. */
-            uint byte = ((k < 4u ? lo : hi) >> (8u * (k & 3u))) & 0xFFu;
             size = byte == 0u ? 2 : 1;
 #endif
           }
