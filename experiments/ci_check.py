@@ -28,7 +28,10 @@ baseline ratio, and runs on a machine after hours of 10 GB builds at 1.3-2.2x, w
 unchanged code, while within each run the stages stayed within 1.3x of each other. A
 slowdown of code that some stages share (the traversal: three trace stages; the encoders:
 six) leaves at least a quarter of the stages untouched, so the lower quartile still reads
-the machine and each slowed stage stands out against it.
+the machine and each slowed stage stands out against it. A stage whose items sum to less
+than MIN_STAGE_S (1 ms) in both runs is too short for the clocks to time (the SVO encoder:
+0.08 ms over its 6 items, which read 1.24x its baseline in an unchanged run): it is shown,
+and neither judged nor counted in the machine factor.
 
 usage: ci_check.py BASELINE_DIR NEW_DIR [--tolerance 1.5] [--update]
 """
@@ -41,6 +44,7 @@ import sys
 
 TOLERANCE = 1.5
 UNIFORM_TOLERANCE = 1.9
+MIN_STAGE_S = 0.001
 
 
 def machine_factor(ratios):
@@ -142,8 +146,8 @@ def stage_items(recs, cpu):
 
 
 def stage_figures(base, new):
-    """(figure) -> (baseline, now, items, clock): seconds summed over the items both runs
-    have, over the run's calibration."""
+    """(figure) -> (baseline, now, items, timed): seconds summed over the items both runs
+    have, over the run's calibration; timed: whether either run's sum reaches MIN_STAGE_S."""
     cpu = has_cpu(base) and has_cpu(new)
     cb, cn = calibration(base, cpu), calibration(new, cpu)
     if not cb or not cn:
@@ -153,7 +157,8 @@ def stage_figures(base, new):
     for fig in ib:
         common = [k for k in ib[fig] if k in inew.get(fig, {})]
         if common:
-            out[fig] = (sum(ib[fig][k] for k in common) / cb, sum(inew[fig][k] for k in common) / cn, len(common))
+            sb, sn = sum(ib[fig][k] for k in common), sum(inew[fig][k] for k in common)
+            out[fig] = (sb / cb, sn / cn, len(common), max(sb, sn) >= MIN_STAGE_S)
     return out, cpu
 
 
@@ -221,19 +226,21 @@ def check(base, new, tol, out=print):
             out("| " + " | ".join(r) + " |")
     figs, cpu = stage_figures(base, new)
     clock = "CPU time" if cpu else "wall time (a run without CPU times)"
-    drift = machine_factor(nv / bv for bv, nv, _ in figs.values())
+    drift = machine_factor(nv / bv for bv, nv, _, timed in figs.values() if timed)
     out(f"\nSpeed per stage: {clock} summed over the stage's items (fastest repeat each) over the "
         f"fastest calibration of the same run. Machine factor (lower quartile of now/baseline over "
         f"the stages): {drift:.2f}; a stage more than {tol:.2f}x above it fails, and so does the run "
-        f"if the factor is over {UNIFORM_TOLERANCE:.2f}:")
+        f"if the factor is over {UNIFORM_TOLERANCE:.2f}; a stage under {MIN_STAGE_S * 1e3:g} ms in both "
+        f"runs is too short to time:")
     out("| stage | items | baseline | now | now/baseline | over the machine factor | |\n"
         "|---|---:|---:|---:|---:|---:|---|")
     order = {"voxelize": 0, "reduce": 1, "encode": 2, "trace": 3}
     for f in sorted(figs, key=lambda f: (order[f[0]],) + f[1:]):
-        bv, nv, k = figs[f]
+        bv, nv, k, timed = figs[f]
         rel = nv / bv
-        bad = rel / drift > tol
-        out(f"| {fig_name(f)} | {k} | {bv:.4g} | {nv:.4g} | {rel:.2f} | {rel / drift:.2f} | {'FAIL' if bad else 'ok'} |")
+        bad = timed and rel / drift > tol
+        verdict = "FAIL" if bad else "ok" if timed else "too short to time"
+        out(f"| {fig_name(f)} | {k} | {bv:.4g} | {nv:.4g} | {rel:.2f} | {rel / drift:.2f} | {verdict} |")
         if bad:
             failures.append(f"{fig_name(f)} takes {rel:.2f}x the baseline's time relative to the calibration, "
                             f"{rel / drift:.2f}x the machine factor of the run's stages")

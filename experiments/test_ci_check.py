@@ -52,6 +52,11 @@ def slow_down(recs, fig, f=2.0):
     return out
 
 
+def timed(figs):
+    """The stage figures long enough to be judged (ci_check.MIN_STAGE_S)."""
+    return [f for f, v in figs.items() if v[3]]
+
+
 class CiCheckTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -77,8 +82,8 @@ class CiCheckTest(unittest.TestCase):
 
     def test_any_single_stage_twice_as_slow_fails(self):
         figs, _ = ci_check.stage_figures(self.base, self.base)
-        self.assertGreaterEqual(len(figs), 10)
-        for fig in figs:
+        self.assertGreaterEqual(len(timed(figs)), 10)
+        for fig in timed(figs):
             with self.subTest(stage=ci_check.fig_name(fig)):
                 failures, text = self.check(slow_down(self.base, fig))
                 self.assertEqual(len(failures), 1, text)
@@ -99,7 +104,7 @@ class CiCheckTest(unittest.TestCase):
     def test_a_slowdown_of_code_many_stages_share_fails_each_of_them(self):
         # The encoders (finish_encode: half the stages) or the traversal (every trace stage)
         # slow down together and each fails, the other stages still reading the machine.
-        figs = sorted(ci_check.stage_figures(self.base, self.base)[0])
+        figs = sorted(timed(ci_check.stage_figures(self.base, self.base)[0]))
         for kind in ("encode", "trace"):
             shared = [f for f in figs if f[0] == kind]
             self.assertGreaterEqual(len(shared), 3)
@@ -137,6 +142,20 @@ class CiCheckTest(unittest.TestCase):
             failures, text = self.check(slow_down(loaded, fig, 2.0))
             self.assertEqual(len(failures), 1, text)
             self.assertIn(ci_check.fig_name(fig), failures[0])
+
+    def test_a_stage_too_short_to_time_is_shown_not_judged(self):
+        # The SVO encoder sums to well under MIN_STAGE_S: twice as slow it still is, and
+        # passes, shown as too short; a hundred times as slow it is timed, and fails.
+        figs = ci_check.stage_figures(self.base, self.base)[0]
+        svo = ("encode", "svo")
+        self.assertFalse(figs[svo][3], "the SVO encoder is long enough to time now: pick another stage")
+        failures, text = self.check(slow_down(self.base, svo, 2.0))
+        self.assertEqual(failures, [], text)
+        self.assertIn("| encode svo |", text)
+        self.assertIn("too short to time", text)
+        failures, text = self.check(slow_down(self.base, svo, 100.0))
+        self.assertEqual(len(failures), 1, text)
+        self.assertIn("encode svo takes 100.00x", failures[0])
 
     def test_a_faster_stage_passes(self):
         failures, text = self.check(slow_down(self.base, ("voxelize",), 0.5))
