@@ -1,6 +1,7 @@
 #include "raytrace/cpu/cpu_tracer.h"
 
 #include <algorithm>
+#include <bit>
 #include <atomic>
 #include <exception>
 #include <mutex>
@@ -88,15 +89,29 @@ SplatPass::SplatPass(const SplatCamera& c, int threads)
     : cam_(c), bands_(size_t(std::clamp(threads, 1, std::max(1, c.height)))) {}
 
 const uint64_t* SplatBoxes::find(int depth, uint32_t node) const {
+  const uint64_t k = key(depth, node);
+  if (!bucket.empty()) {
+    const size_t b = node >> shift;
+    if (b + 1 >= bucket.size()) return nullptr;
+    for (uint32_t i = bucket[b]; i < bucket[b + 1]; ++i)
+      if (slots[i].key == k) return &slots[i].box;
+    return nullptr;
+  }
   if (slots.empty()) return nullptr;
-  const uint64_t k = key(depth, node), mask = slots.size() - 1;
+  const uint64_t mask = slots.size() - 1;
   for (uint64_t i = (k * 0x9E3779B97F4A7C15ull) >> 20 & mask;; i = (i + 1) & mask) {
     if (slots[i].key == k) return &slots[i].box;
     if (slots[i].key == 0) return nullptr;
   }
 }
 
+void SplatBoxes::reserve(size_t n) {
+  if (count != 0 || !bucket.empty()) throw UsageError("splat boxes: reserve() before the first insert only");
+  slots.assign(std::max<size_t>(1024, std::bit_ceil(2 * n + 2)), Slot{});
+}
+
 void SplatBoxes::insert(int depth, uint32_t node, uint64_t box) {
+  if (!bucket.empty()) throw UsageError("splat boxes: an insert after finish()");
   if (2 * (count + 1) > slots.size()) {  // at most half full
     SplatBoxes bigger;
     bigger.slots.assign(std::max<size_t>(1024, 2 * slots.size()), Slot{});
@@ -109,6 +124,28 @@ void SplatBoxes::insert(int depth, uint32_t node, uint64_t box) {
   while (slots[i].key != 0 && slots[i].key != k) i = (i + 1) & mask;
   if (slots[i].key == 0) ++count;
   slots[i] = Slot{k, box};
+}
+
+void SplatBoxes::finish() {
+  if (!bucket.empty() || count == 0) return;
+  auto node_of = [](const Slot& e) { return uint32_t(e.key - 1); };
+  uint32_t top = 0;
+  for (const Slot& e : slots)
+    if (e.key) top = std::max(top, node_of(e));
+  // About one entry a bucket: the least shift that gives at most `count` buckets. The
+  // entries are placed by a counting sort on their bucket (order within one is free: a
+  // lookup compares the whole key).
+  shift = 0;
+  while ((uint64_t(top) >> shift) >= count) ++shift;
+  bucket.assign(size_t(top >> shift) + 2, 0);
+  for (const Slot& e : slots)
+    if (e.key) ++bucket[size_t(node_of(e) >> shift) + 1];
+  for (size_t b = 1; b < bucket.size(); ++b) bucket[b] += bucket[b - 1];
+  std::vector<Slot> placed(count);
+  std::vector<uint32_t> next(bucket.begin(), bucket.end() - 1);
+  for (const Slot& e : slots)
+    if (e.key) placed[next[node_of(e) >> shift]++] = e;
+  slots = std::move(placed);
 }
 
 std::shared_ptr<const SplatBoxes> splat_boxes_of(const Structure& s) {

@@ -58,18 +58,26 @@ struct SplatCamera {
 };
 // The box of the voxels of the nodes some levels above the bricks, in the node's stored
 // frame, by (depth, node): built before the frames (raytrace/cpu/splat.h, splat_boxes).
-// Open addressing; a box packs its low and high corners per axis in units of
-// max(1, side / 1024), rounded outwards (10 bits a low, 11 a high coordinate).
+// A box packs its low and high corners per axis in units of max(1, side / 1024), rounded
+// outwards (10 bits a low, 11 a high coordinate). Built in a hash table (the build looks
+// up the nodes the DAG shares); finish() then groups the entries by node >> shift, in node
+// order, with an index of the groups, so the splat's lookups, which follow the image and hence the nodes'
+// storage order (ids in Morton order), read neighbouring entries: a hashed lookup was a
+// cache miss each (the bunny's 8K^3 `overview` splat 23-24 ms with it, 18-19 without).
 struct SplatBoxes {
   struct Slot {
     uint64_t key = 0;  // 0: empty
     uint64_t box = 0;
   };
-  std::vector<Slot> slots;  // key and box side by side: one cache line a lookup
+  std::vector<Slot> slots;  // open addressing while built; then grouped by node >> shift
+  std::vector<uint32_t> bucket;  // once finished: slots[bucket[b], bucket[b + 1]) have node >> shift == b
+  int shift = 0;
   size_t count = 0;
   // The packed box of the node, or nullptr.
   const uint64_t* find(int depth, uint32_t node) const;
-  void insert(int depth, uint32_t node, uint64_t box);
+  void reserve(size_t n);  // room for n entries without growing
+  void insert(int depth, uint32_t node, uint64_t box);  // before finish() only
+  void finish();
   static uint64_t key(int depth, uint32_t node) { return ((uint64_t(depth) << 32) | node) + 1; }
 };
 // The node boxes of `s` (raytrace/cpu/splat.h, splat_boxes): from the structure alone, so

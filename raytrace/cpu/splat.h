@@ -90,6 +90,11 @@ SplatBoxes splat_boxes(const Structure& s) {
   const ssv_buf_t b{s.words().data()};
   const int levels = s.info().levels, finest = levels - 2;
   SplatBoxes out;
+  // The construction graph's node counts bound the stored nodes of each level: no rehash.
+  size_t kept_nodes = 0;
+  for (int d = 0; d <= finest - kBoxLevelsAbove && size_t(d) < s.info().nodes_per_level.size(); ++d)
+    kept_nodes += size_t(s.info().nodes_per_level[size_t(d)]);
+  out.reserve(kept_nodes);
   // Box of the node at depth d in its stored frame.
   auto box = [&](auto&& self, int d, ssv_uint node, int64_t lo[3], int64_t hi[3]) -> void {
     const int64_t side = int64_t(1) << (levels - d);
@@ -127,6 +132,7 @@ SplatBoxes splat_boxes(const Structure& s) {
   };
   int64_t lo[3], hi[3];
   if (finest > 0) box(box, 0, F::root(b), lo, hi);
+  out.finish();
   return out;
 }
 

@@ -227,6 +227,43 @@ TEST(Splat, ASharedSetupServesEveryView) {
   EXPECT_THROW(render_cpu(ss[0], req), UsageError);
 }
 
+// The node box table answers the same before and after finish() (hashed, then grouped by
+// node with an index of the groups): every entry found with its box, absent keys not, one node
+// at two depths kept apart, nodes near 2^32 and dense runs of neighbouring nodes.
+TEST(SplatBoxesTable, FinishedTableFindsWhatTheHashedOneFinds) {
+  SplatBoxes t;
+  t.reserve(100);  // fewer than it gets: it grows
+  std::vector<std::pair<int, uint32_t>> keys;
+  uint64_t x = 0x243F6A8885A308D3ull;
+  auto next = [&] { return x = x * 6364136223846793005ull + 1442695040888963407ull, uint32_t(x >> 33); };
+  for (uint32_t n = 1000; n < 1300; ++n) keys.push_back({5, n});  // a dense run
+  for (int k = 0; k < 3000; ++k) keys.push_back({int(next() % 12), next() % 5000000u});
+  keys.push_back({3, 0xFFFFFFFEu});
+  keys.push_back({4, 0xFFFFFFFEu});  // the same node at another depth
+  keys.push_back({0, 0u});
+  for (size_t i = 0; i < keys.size(); ++i) t.insert(keys[i].first, keys[i].second, 7 * uint64_t(keys[i].second) + uint64_t(keys[i].first));
+  EXPECT_THROW(t.reserve(10), UsageError);
+  const SplatBoxes hashed = t;
+  t.finish();
+  ASSERT_FALSE(t.bucket.empty());
+  EXPECT_EQ(t.count, hashed.count);
+  EXPECT_THROW(t.insert(1, 1u, 0), UsageError);
+  std::vector<std::pair<int, uint32_t>> probes = keys;
+  for (int k = 0; k < 3000; ++k) probes.push_back({int(next() % 12), next() % 6000000u});
+  probes.push_back({5, 0xFFFFFFFFu});
+  probes.push_back({2, 0xFFFFFFFEu});
+  for (const auto& [d, n] : probes) {
+    const uint64_t* a = hashed.find(d, n);
+    const uint64_t* b = t.find(d, n);
+    ASSERT_EQ(a == nullptr, b == nullptr) << "depth " << d << " node " << n;
+    if (a) ASSERT_EQ(*a, *b) << "depth " << d << " node " << n;
+  }
+  for (const auto& [d, n] : keys) {
+    ASSERT_NE(t.find(d, n), nullptr);
+    EXPECT_EQ(*t.find(d, n), 7 * uint64_t(n) + uint64_t(d));
+  }
+}
+
 TEST(Splat, RaysFromTwoEyesAreAnError) {
   StructureRequest sreq;
   sreq.formats = {Format::kSvdag};
