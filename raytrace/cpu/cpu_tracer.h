@@ -89,6 +89,7 @@ struct SplatScratch {
   std::vector<uint8_t> closed;
   std::vector<int> open;
   const SplatBoxes* boxes = nullptr;  // the pass's, or none
+  bool one_pixel_fill = false;         // the fill without its 4-wide path (tests compare the two)
 };
 // The splat pass of one camera: per pixel of its primary rays `rays` (row-major), a time
 // before which the ray hits nothing, +inf where it hits nothing at all, into `out`; the
@@ -102,6 +103,10 @@ class SplatPass {
   // node's present children's box.
   void prepare(const Structure& s, std::shared_ptr<const SplatBoxes> boxes);
   void starts_into(const Structure& s, std::span<const SsvRay> rays, std::span<float> out);
+  // The fill one pixel at a time only (what the 4-wide fill is tested against).
+  void set_one_pixel_fill(bool on) {
+    for (SplatScratch& b : bands_) b.one_pixel_fill = on;
+  }
 
  private:
   SplatCamera cam_;

@@ -29,9 +29,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <span>
 #include <vector>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "raytrace/cpu/cpu_tracer.h"
 #include "raytrace/cpu/traversal.h"
@@ -135,6 +139,61 @@ SplatBoxes splat_boxes(const Structure& s) {
   out.finish();
   return out;
 }
+
+#if defined(__SSE2__)
+// The splat's fill of pixels x0..x1 of one row, four at a time: the one-pixel fill's
+// operations in the same order, its min and max as _mm_min_ps / _mm_max_ps with the
+// operands swapped (std::min(a, b) is b < a ? b : a, _mm_min_ps(b, a) the same select,
+// NaNs and zeros' signs included), so every start and closure is the one-pixel fill's
+// (Splat.FourWideFillGivesTheOnePixelFillsStarts). Groups with a ray that does not move
+// on an axis go to `one`. Returns the first pixel left to the caller.
+template <class One, class Close>
+inline int fill_4wide(const float elo[3], const float ehi[3], const float slo[3], const float shi[3], size_t row, int x0,
+                      int x1, int y, float* fst, const uint8_t* cls, const float* vx, const float* vy, const float* vz,
+                      One&& one, Close&& close) {
+  const __m128 inf = _mm_set1_ps(std::numeric_limits<float>::infinity());
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
+  const float* const v[3] = {vx, vy, vz};
+  int x = x0;
+  for (; x + 3 <= x1; x += 4) {
+    const size_t p = row + size_t(x);
+    uint32_t closed4;
+    std::memcpy(&closed4, cls + p, 4);
+    if (closed4 == 0x01010101u) continue;
+    __m128 inv[3];
+    int any_inf = 0;
+    for (int a = 0; a < 3; ++a) {
+      inv[a] = _mm_loadu_ps(v[a] + p);
+      any_inf |= _mm_movemask_ps(_mm_cmpeq_ps(_mm_and_ps(inv[a], abs_mask), inf));
+    }
+    if (any_inf) {
+      for (int k = 0; k < 4; ++k) one(p + size_t(k), x + k, y);
+      continue;
+    }
+    __m128 tn = _mm_setzero_ps(), tf = inf, sn = _mm_setzero_ps(), sf = inf;
+    for (int a = 0; a < 3; ++a) {
+      const __m128 t1 = _mm_mul_ps(_mm_set1_ps(elo[a]), inv[a]), t2 = _mm_mul_ps(_mm_set1_ps(ehi[a]), inv[a]);
+      tn = _mm_max_ps(_mm_min_ps(t2, t1), tn);
+      tf = _mm_min_ps(_mm_max_ps(t2, t1), tf);
+      const __m128 u1 = _mm_mul_ps(_mm_set1_ps(slo[a]), inv[a]), u2 = _mm_mul_ps(_mm_set1_ps(shi[a]), inv[a]);
+      sn = _mm_max_ps(_mm_min_ps(u2, u1), sn);
+      sf = _mm_min_ps(_mm_max_ps(u2, u1), sf);
+    }
+    const int open4 = _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_cvtsi32_si128(int(closed4)), _mm_setzero_si128())) & 0xF;
+    const int enter = _mm_movemask_ps(_mm_cmple_ps(tn, tf)) & open4;
+    if (enter == 0) continue;
+    alignas(16) float t[4];
+    _mm_store_ps(t, _mm_min_ps(tn, _mm_loadu_ps(fst + p)));
+    const int shut = enter & _mm_movemask_ps(_mm_cmplt_ps(sn, sf));
+    for (int k = 0; k < 4; ++k) {
+      if ((enter >> k & 1) == 0) continue;
+      fst[p + size_t(k)] = t[k];
+      if (shut >> k & 1) close(p + size_t(k), x + k, y);
+    }
+  }
+  return x;
+}
+#endif
 
 // Rows [y_begin, y_end) of the image: each band's pixels are its own, so bands may run on
 // threads of their own.
@@ -241,6 +300,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
       }
     return true;
   };
+  const bool wide = !scratch.one_pixel_fill;
   auto fill = [&](const double lo[3], const double hi[3], int x0, int x1, int y0, int y1) {
     float elo[3], ehi[3], slo[3], shi[3];  // the enlarged and shrunk planes, less the origin
     for (int a = 0; a < 3; ++a) {
@@ -254,33 +314,41 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     uint8_t* const cls = closed_px.data();
     int* const opn = open.data();
     const float *const vx = ix.data(), *const vy = iy.data(), *const vz = iz.data();
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const size_t p = size_t(y - y_begin) * W + size_t(x);
-        if (cls[p]) continue;
-        const float inv[3] = {vx[p], vy[p], vz[p]};
-        float tn = 0, tf = kOpen, sn = 0, sf = kOpen;
-        bool miss = false, inside = true;
-        for (int a = 0; a < 3; ++a) {
-          if (std::isinf(inv[a])) {  // no motion on this axis: inside its slab or never
-            if (elo[a] > 0 || ehi[a] < 0) miss = true;
-            if (!(slo[a] < 0 && shi[a] > 0)) inside = false;
-            continue;
-          }
-          const float t1 = elo[a] * inv[a], t2 = ehi[a] * inv[a];
-          tn = std::max(tn, std::min(t1, t2));
-          tf = std::min(tf, std::max(t1, t2));
-          const float u1 = slo[a] * inv[a], u2 = shi[a] * inv[a];
-          sn = std::max(sn, std::min(u1, u2));
-          sf = std::min(sf, std::max(u1, u2));
+    const int yb = y_begin, w = W, tx_n = tiles_x;
+    auto close = [&](size_t p, int x, int y) {
+      cls[p] = 1;
+      --opn[size_t(y / kTile - ty_begin) * tx_n + size_t(x / kTile)];
+    };
+    auto one = [&](size_t p, int x, int y) {
+      if (cls[p]) return;
+      const float inv[3] = {vx[p], vy[p], vz[p]};
+      float tn = 0, tf = kOpen, sn = 0, sf = kOpen;
+      bool miss = false, inside = true;
+      for (int a = 0; a < 3; ++a) {
+        if (std::isinf(inv[a])) {  // no motion on this axis: inside its slab or never
+          if (elo[a] > 0 || ehi[a] < 0) miss = true;
+          if (!(slo[a] < 0 && shi[a] > 0)) inside = false;
+          continue;
         }
-        if (miss || !(tn <= tf)) continue;
-        fst[p] = std::min(fst[p], tn);
-        if (inside && sn < sf) {
-          cls[p] = 1;
-          --opn[size_t(y / kTile - ty_begin) * tiles_x + size_t(x / kTile)];
-        }
+        const float t1 = elo[a] * inv[a], t2 = ehi[a] * inv[a];
+        tn = std::max(tn, std::min(t1, t2));
+        tf = std::min(tf, std::max(t1, t2));
+        const float u1 = slo[a] * inv[a], u2 = shi[a] * inv[a];
+        sn = std::max(sn, std::min(u1, u2));
+        sf = std::min(sf, std::max(u1, u2));
       }
+      if (miss || !(tn <= tf)) return;
+      fst[p] = std::min(fst[p], tn);
+      if (inside && sn < sf) close(p, x, y);
+    };
+    for (int y = y0; y <= y1; ++y) {
+      const size_t row = size_t(y - yb) * w;
+      int x = x0;
+#if defined(__SSE2__)
+      if (wide) x = fill_4wide(elo, ehi, slo, shi, row, x0, x1, y, fst, cls, vx, vy, vz, one, close);
+#endif
+      for (; x <= x1; ++x) one(row + size_t(x), x, y);
+    }
   };
   const int finest = levels - 2;
   const SplatBoxes* const boxes = scratch.boxes;
@@ -340,9 +408,10 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
   // the entry and the walk's times (the splat tests pass without it, from eyes six grid
   // widths from a 2^18 grid, and fail with the start a fifth of a voxel later than the
   // enlarged box's entry). The beam's two voxels cost conference 8K^3 0.6 iterations a ray.
+  // From the band's copies of the reciprocals, not the rays: a frame's rays (40 bytes each)
+  // outgrow the caches, and a pass over them cost the bunny's 2K^3 splat 1 ms of 22.
   for (size_t i = 0; i < np; ++i) {
-    const SsvRay& r = rays[p0 + i];
-    const float half_step = 0.5f * std::min({std::abs(r.ix), std::abs(r.iy), std::abs(r.iz)});
+    const float half_step = 0.5f * std::min({std::abs(ix[i]), std::abs(iy[i]), std::abs(iz[i])});
     start[p0 + i] = first[i] == kOpen ? kOpen : std::max(0.0f, first[i] - half_step);
   }
 }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -225,6 +226,60 @@ TEST(Splat, ASharedSetupServesEveryView) {
   EXPECT_THROW(render_cpu(ss[1], req), UsageError);
   req.setup = std::make_shared<const StartPassSetup>(start_pass_setup(ss[0], true, false));
   EXPECT_THROW(render_cpu(ss[0], req), UsageError);
+}
+
+// The 4-wide fill gives every pixel the start the one-pixel fill gives, bit for bit: the
+// named views, random ones, and views along an axis, whose rays at the image's middle
+// row or column do not move on an axis (those groups take the one-pixel path).
+TEST(Splat, FourWideFillGivesTheOnePixelFillsStarts) {
+  test::SplitMix rng{7};
+  int compared = 0, seen = 0, still_axes = 0;
+  for (const char* scene : {"plant", "atrium"}) {
+    StructureRequest sreq;
+    sreq.formats = {Format::kSvdag, Format::kSsvdag, *parse_format("cube48pt")};
+    const test::Reduced x = test::reduce_scene(scene, 9, sreq);
+    const std::string spec = std::string("proc:") + scene;
+    for (const Structure& s : encode_all(x.r, x.in, sreq)) {
+      const auto boxes = splat_boxes_of(s);
+      std::vector<View> views;
+      for (const std::string& cam : view_names(spec)) views.push_back(named_view(spec, cam));
+      for (int v = 0; v < 6; ++v) {
+        View w = views[0];
+        for (int a = 0; a < 3; ++a) w.eye[a] = 0.5 + 1.5 * (rng.unit() * 2 - 1), w.target[a] = rng.unit();
+        if (v % 2 == 0) {  // straight along axis v / 2, from outside the cube
+          for (int a = 0; a < 3; ++a) w.eye[a] = w.target[a] = 0.2 + 0.6 * rng.unit();
+          w.eye[v / 2] = v < 3 ? -1.0 : 2.0;
+          w.target[v / 2] = 0.5;
+          w.up = {0, 0, 0};
+          w.up[(v / 2 + 1) % 3] = 1;
+        }
+        views.push_back(w);
+      }
+      for (const View& view : views) {
+        const int width = 67 + int(rng.below(40)), height = 41 + int(rng.below(30)), threads = 1 + int(rng.below(3));
+        const auto rays = primary_rays(view, s.info().grid, width, height);
+        for (const SsvRay& r : rays) still_axes += std::isinf(r.ix) || std::isinf(r.iy) || std::isinf(r.iz);
+        std::vector<float> wide(rays.size()), one(rays.size());
+        SplatPass a(splat_camera(view, s.info().grid, width, height), threads), b = a;
+        a.prepare(s, boxes);
+        b.prepare(s, boxes);
+        b.set_one_pixel_fill(true);
+        a.starts_into(s, rays, wide);
+        b.starts_into(s, rays, one);
+        size_t open = 0;
+        for (size_t i = 0; i < rays.size(); ++i) {
+          ASSERT_EQ(std::bit_cast<uint32_t>(wide[i]), std::bit_cast<uint32_t>(one[i]))
+              << format_name(s.info().format) << " " << scene << " view " << compared << " pixel " << i;
+          open += std::isinf(one[i]) ? 0 : 1;
+        }
+        seen += open > 0 ? 1 : 0;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GE(compared, 30);
+  EXPECT_GE(seen, compared * 4 / 5);  // most views got starts: the fills ran
+  EXPECT_GT(still_axes, 0);
 }
 
 // The node box table answers the same before and after finish() (hashed, then grouped by
