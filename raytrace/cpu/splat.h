@@ -51,6 +51,9 @@ constexpr int kSplatPixels = 128;
 // Nodes at least this many levels above the bricks are filled with their voxels' box
 // (splat_boxes); the bricks with their non-empty 2^3 blocks' box.
 constexpr int kBoxLevelsAbove = 1;
+// The band's per-pixel buffers hold this many more, which the 4-wide fill reads past a
+// row's last pixel (and masks out).
+constexpr size_t kFillPad = 4;
 
 // A box [lo, hi) per axis inside a node of side `side` (voxels, relative to its low corner),
 // packed for SplatBoxes: units of max(1, side / 1024), the low corner rounded down, the high
@@ -146,7 +149,8 @@ SplatBoxes splat_boxes(const Structure& s) {
 // operands swapped (std::min(a, b) is b < a ? b : a, _mm_min_ps(b, a) the same select,
 // NaNs and zeros' signs included), so every start and closure is the one-pixel fill's
 // (Splat.FourWideFillGivesTheOnePixelFillsStarts). Groups with a ray that does not move
-// on an axis go to `one`. Returns the first pixel left to the caller.
+// on an axis go to `one`, and the row's last group masks the lanes past x1. Returns the
+// first pixel left to the caller (none with SSE2).
 template <class One, class Close>
 inline int fill_4wide(const float elo[3], const float ehi[3], const float slo[3], const float shi[3], size_t row, int x0,
                       int x1, int y, float* fst, const uint8_t* cls, const float* vx, const float* vy, const float* vz,
@@ -155,11 +159,15 @@ inline int fill_4wide(const float elo[3], const float ehi[3], const float slo[3]
   const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
   const float* const v[3] = {vx, vy, vz};
   int x = x0;
-  for (; x + 3 <= x1; x += 4) {
+  for (; x <= x1; x += 4) {
     const size_t p = row + size_t(x);
+    // The lanes past x1 (the next pixels of the band, or its padding: the band's buffers
+    // hold kFillPad more) are read but count as closed.
+    const int in_row = x1 - x >= 3 ? 0xF : (1 << (x1 - x + 1)) - 1;
     uint32_t closed4;
     std::memcpy(&closed4, cls + p, 4);
-    if (closed4 == 0x01010101u) continue;
+    const int open4 = _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_cvtsi32_si128(int(closed4)), _mm_setzero_si128())) & in_row;
+    if (open4 == 0) continue;
     __m128 inv[3];
     int any_inf = 0;
     for (int a = 0; a < 3; ++a) {
@@ -167,7 +175,8 @@ inline int fill_4wide(const float elo[3], const float ehi[3], const float slo[3]
       any_inf |= _mm_movemask_ps(_mm_cmpeq_ps(_mm_and_ps(inv[a], abs_mask), inf));
     }
     if (any_inf) {
-      for (int k = 0; k < 4; ++k) one(p + size_t(k), x + k, y);
+      for (int k = 0; k < 4; ++k)
+        if (in_row >> k & 1) one(p + size_t(k), x + k, y);
       continue;
     }
     __m128 tn = _mm_setzero_ps(), tf = inf, sn = _mm_setzero_ps(), sf = inf;
@@ -179,7 +188,6 @@ inline int fill_4wide(const float elo[3], const float ehi[3], const float slo[3]
       sn = _mm_max_ps(_mm_min_ps(u2, u1), sn);
       sf = _mm_min_ps(_mm_max_ps(u2, u1), sf);
     }
-    const int open4 = _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_cvtsi32_si128(int(closed4)), _mm_setzero_si128())) & 0xF;
     const int enter = _mm_movemask_ps(_mm_cmple_ps(tn, tf)) & open4;
     if (enter == 0) continue;
     alignas(16) float t[4];
@@ -213,15 +221,16 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
   // as much as the pass).
   std::vector<float>& first = scratch.first;
   std::vector<float>&ix = scratch.ix, &iy = scratch.iy, &iz = scratch.iz;
-  first.assign(np, kOpen);
-  ix.resize(np), iy.resize(np), iz.resize(np);
+  first.assign(np + kFillPad, kOpen);
+  ix.resize(np + kFillPad), iy.resize(np + kFillPad), iz.resize(np + kFillPad);
+  for (size_t i = np; i < np + kFillPad; ++i) ix[i] = iy[i] = iz[i] = 0.0f;
   for (size_t i = 0; i < np; ++i) {
     const SsvRay& r = rays[p0 + i];
     if (r.ox != rays[0].ox || r.oy != rays[0].oy || r.oz != rays[0].oz) throw UsageError("splat: the rays must leave one eye");
     ix[i] = r.ix, iy[i] = r.iy, iz[i] = r.iz;
   }
   std::vector<uint8_t>& closed_px = scratch.closed;
-  closed_px.assign(np, 0);
+  closed_px.assign(np + kFillPad, 0);
   constexpr int kTile = 8;
   const int tiles_x = (W + kTile - 1) / kTile;
   const int ty_begin = y_begin / kTile, tiles_y = (y_end - 1) / kTile - ty_begin + 1;
