@@ -167,11 +167,11 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
     }
     t = t0;
   }
-  uint node[SSV_TRACE_MAX_LEVELS];
-  uint state[SSV_TRACE_MAX_LEVELS];
   int leaf = int(levels) - 2;
-  node[0] = FMT_ROOT(buf);
-  state[0] = FMT_COMPOSE(mirror, FMT_ROOT_TAG(buf));
+  /* The path stack is the hand-over's own (w.node, w.state): the next walk starts from it
+     with no copy in or out (GLSL's inout copies it; its invocations start cold anyway). */
+  w.node[0] = FMT_ROOT(buf);
+  w.state[0] = FMT_COMPOSE(mirror, FMT_ROOT_TAG(buf));
   int depth = 0;
   /* The last brick read: a ray takes several steps inside one brick, and a format may
      assemble a brick from several words (2^3 leaves), so it is fetched once per node. */
@@ -180,10 +180,6 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
   uint leaf_hi = 0u;
   if (w.mirror == mirror) {
     depth = w.depth;
-    for (int k = 1; k <= depth; ++k) {
-      node[k] = w.node[k];
-      state[k] = w.state[k];
-    }
     h.x = w.x;
     h.y = w.y;
     h.z = w.z;
@@ -228,13 +224,13 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
           if ((pending & (1u << uint(a))) != 0u) cell[a] = ssv_cell_bit(cell[a], unknown, o[a], inv[a], t);
       }
       if (depth == leaf) {
-        if (node[depth] != leaf_node) {
-          FMT_LEAF(buf, node[depth], leaf_lo, leaf_hi);
-          leaf_node = node[depth];
+        if (w.node[depth] != leaf_node) {
+          FMT_LEAF(buf, w.node[depth], leaf_lo, leaf_hi);
+          leaf_node = w.node[depth];
         }
         uint lo = leaf_lo;
         uint hi = leaf_hi;
-        uint st = state[depth];
+        uint st = w.state[depth];
 #if SSV_BRICK_WALK
         float tn[3];
         for (int a = 0; a < 3; ++a) tn[a] = ssv_tplane(float(cell[a] + 1), o[a], inv[a]);
@@ -323,15 +319,15 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
         } while (SSV_BRICK_WALK != 0 && size == 0);
       } else {
         uint a = uint((cell[0] >> b) & 1) | (uint((cell[1] >> b) & 1) << 1u) | (uint((cell[2] >> b) & 1) << 2u);
-        uint slot = FMT_SLOT(state[depth], a);
-        if (FMT_HAS_CHILD(buf, uint(depth), node[depth], slot) == 0u) {
+        uint slot = FMT_SLOT(w.state[depth], a);
+        if (FMT_HAS_CHILD(buf, uint(depth), w.node[depth], slot) == 0u) {
           size = 1 << b;
         } else {
           uint tag;
-          uint child = FMT_CHILD(buf, uint(depth), node[depth], slot, tag);
+          uint child = FMT_CHILD(buf, uint(depth), w.node[depth], slot, tag);
           depth = depth + 1;
-          node[depth] = child;
-          state[depth] = FMT_COMPOSE(state[depth - 1], tag);
+          w.node[depth] = child;
+          w.state[depth] = FMT_COMPOSE(w.state[depth - 1], tag);
         }
       }
     }
@@ -379,10 +375,6 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
   }
   w.mirror = mirror;
   w.depth = depth;
-  for (int k = 0; k <= depth; ++k) {
-    w.node[k] = node[k];
-    w.state[k] = state[k];
-  }
   w.x = h.x;
   w.y = h.y;
   w.z = h.z;
