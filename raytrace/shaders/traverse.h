@@ -31,7 +31,7 @@
    t; every axis whose plane the ray crosses at the least time steps with it), so the hit,
    its time and its face are the same bit for bit, and the steps are counted as the passes
    would be, so the loop counts agree too. GLSL keeps the one pass: on llvmpipe's SIMD lanes the inner loop made
-   frames 6-7 % slower (raytrace/README.md). */
+   frames 6-7 % slower (raytrace/profile_stops.md, "Stop 29"). */
 #ifndef SSV_BRICK_WALK
 #define SSV_BRICK_WALK 0
 #endif

@@ -1,4 +1,4 @@
-// Where a primary frame's walk time goes, by kind of ray (raytrace/README.md, "Stop 30").
+// Where a primary frame's walk time goes, by kind of ray (raytrace/profile_stops.md, "Stop 30").
 // Not part of the build: compiled by hand against a build's library, e.g.
 //
 //   c++ -O3 -DNDEBUG -mpopcnt -std=c++20 -I. results/embree/s30_probes/walk_probe.cpp \
