@@ -14,6 +14,7 @@
 #include "raytrace/cpu/cpu_tracer.h"
 #include "raytrace/render/camera.h"
 #include "structures/structure_file.h"
+#include "results/embree/probe_best_of.h"
 
 using namespace ssv;
 
@@ -30,12 +31,7 @@ int main(int argc, char** argv) {
   splat.prepare(s, splat_boxes_of(s));
   if (argc > 5 && std::string(argv[5]) == "one") splat.set_one_pixel_fill(true);
   std::vector<float> start(rays.size());
-  double best = 1e30;
-  for (int k = 0; k < passes; ++k) {
-    const auto a = std::chrono::steady_clock::now();
-    splat.starts_into(s, rays, start);
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-  }
+  const double best = best_of(passes, [&] { splat.starts_into(s, rays, start); });
   std::printf("%s %s: splat best of %d %.2f ms\n", argv[1], argv[3], passes, best * 1e3);
   return 0;
 }

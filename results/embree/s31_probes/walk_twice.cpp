@@ -10,21 +10,9 @@
 #include "raytrace/cpu/cpu_tracer.h"
 #include "raytrace/render/camera.h"
 #include "structures/structure_file.h"
+#include "results/embree/probe_best_of.h"
 
 using namespace ssv;
-
-namespace {
-template <class Fn>
-double best_of(int n, Fn&& fn) {
-  double best = 1e30;
-  for (int k = 0; k < n; ++k) {
-    const auto a = std::chrono::steady_clock::now();
-    fn();
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-  }
-  return best;
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 4) {
