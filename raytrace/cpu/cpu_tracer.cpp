@@ -136,7 +136,7 @@ void SplatBoxes::finish() {
   // entries are placed by a counting sort on their bucket (order within one is free: a
   // lookup compares the whole key).
   shift = 0;
-  while ((uint64_t(top) >> shift) >= count) ++shift;
+  while (shift < 31 && (uint64_t(top) >> shift) >= count) ++shift;  // 31 at most: a defined shift of 32 bits
   bucket.assign(size_t(top >> shift) + 2, 0);
   for (const Slot& e : slots)
     if (e.key) ++bucket[size_t(node_of(e) >> shift) + 1];

@@ -317,6 +317,16 @@ TEST(SplatBoxesTable, FinishedTableFindsWhatTheHashedOneFinds) {
     ASSERT_NE(t.find(d, n), nullptr);
     EXPECT_EQ(*t.find(d, n), 7 * uint64_t(n) + uint64_t(d));
   }
+  // One entry far up: the groups' shift stops at 31 bits.
+  SplatBoxes one;
+  one.insert(2, 0xFFFFFFF0u, 5);
+  one.finish();
+  EXPECT_LE(one.shift, 31);
+  ASSERT_NE(one.find(2, 0xFFFFFFF0u), nullptr);
+  EXPECT_EQ(*one.find(2, 0xFFFFFFF0u), 5u);
+  EXPECT_EQ(one.find(2, 0xFFFFFFF1u), nullptr);
+  EXPECT_EQ(one.find(2, 7u), nullptr);
+  EXPECT_EQ(one.find(3, 0xFFFFFFF0u), nullptr);
 }
 
 TEST(Splat, RaysFromTwoEyesAreAnError) {
