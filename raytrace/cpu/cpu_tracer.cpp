@@ -1,8 +1,8 @@
 #include "raytrace/cpu/cpu_tracer.h"
 
 #include <algorithm>
-#include <bit>
 #include <atomic>
+#include <bit>
 #include <exception>
 #include <mutex>
 #include <thread>

@@ -150,17 +150,15 @@ SplatBoxes splat_boxes(const Structure& s) {
 // operands swapped (std::min(a, b) is b < a ? b : a, _mm_min_ps(b, a) the same select,
 // NaNs and zeros' signs included), so every start and closure is the one-pixel fill's
 // (Splat.FourWideFillGivesTheOnePixelFillsStarts). Groups with a ray that does not move
-// on an axis go to `one`, and the row's last group masks the lanes past x1. Returns the
-// first pixel left to the caller (none with SSE2).
+// on an axis go to `one`, and the row's last group masks the lanes past x1.
 template <class One, class Close>
-inline int fill_4wide(const float elo[3], const float ehi[3], const float slo[3], const float shi[3], size_t row, int x0,
+inline void fill_4wide(const float elo[3], const float ehi[3], const float slo[3], const float shi[3], size_t row, int x0,
                       int x1, int y, float* fst, const uint8_t* cls, const float* vx, const float* vy, const float* vz,
                       One&& one, Close&& close) {
   const __m128 inf = _mm_set1_ps(std::numeric_limits<float>::infinity());
   const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
   const float* const v[3] = {vx, vy, vz};
-  int x = x0;
-  for (; x <= x1; x += 4) {
+  for (int x = x0; x <= x1; x += 4) {
     const size_t p = row + size_t(x);
     // The lanes past x1 (the next pixels of the band, or its padding: the band's buffers
     // hold kFillPad more) are read but count as closed.
@@ -200,7 +198,6 @@ inline int fill_4wide(const float elo[3], const float ehi[3], const float slo[3]
       if (shut >> k & 1) close(p + size_t(k), x + k, y);
     }
   }
-  return x;
 }
 #endif
 
@@ -353,11 +350,13 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     };
     for (int y = y0; y <= y1; ++y) {
       const size_t row = size_t(y - yb) * w;
-      int x = x0;
 #if defined(__SSE2__)
-      if (wide) x = fill_4wide(elo, ehi, slo, shi, row, x0, x1, y, fst, cls, vx, vy, vz, one, close);
+      if (wide) {
+        fill_4wide(elo, ehi, slo, shi, row, x0, x1, y, fst, cls, vx, vy, vz, one, close);
+        continue;
+      }
 #endif
-      for (; x <= x1; ++x) one(row + size_t(x), x, y);
+      for (int x = x0; x <= x1; ++x) one(row + size_t(x), x, y);
     }
   };
   const int finest = levels - 2;
