@@ -46,8 +46,8 @@ namespace ssv::rt {
 // steps. 32 was the fastest of 8 to 128 while a brick's empty voxels each took a pass of
 // the walk's loop; with the brick walk (traverse.h, SSV_BRICK_WALK) the steps cost less,
 // and 128 with the box table down to the level above the bricks gave the fastest frames
-// of 32, 64, 128 and 256 with one or two levels boxed (raytrace/profile_stops.md, "Stop
-// 29"); stop 31 tried 64-256 again with the 4-wide fill (raytrace/README.md).
+// of 32, 64, 128 and 256 with one or two levels boxed; stop 31 tried 64-256 again with
+// the 4-wide fill (raytrace/profile_stops.md, "Stop 29" and "Stop 31").
 constexpr int kSplatPixels = 128;
 // Nodes at least this many levels above the bricks are filled with their voxels' box
 // (splat_boxes); the bricks with their non-empty 2^3 blocks' box.

@@ -1,4 +1,4 @@
-// The splat pass alone on one view (raytrace/README.md, "Stop 31"): its best time of N
+// The splat pass alone on one view (raytrace/profile_stops.md, "Stop 31"): its best time of N
 // passes over the view's 1280x720 primary rays, one thread; with a last argument `one`,
 // the fill one pixel at a time (SplatPass::set_one_pixel_fill). Not part of the build:
 // compiled by hand against a build's library, as results/embree/s30_probes/walk_probe.cpp

@@ -1,5 +1,5 @@
 // What the walk of a hit costs with its nodes and branches fresh from the same walk
-// (raytrace/README.md, "Stop 31"): the view's 1280x720 primary rays that hit, from the
+// (raytrace/profile_stops.md, "Stop 31"): the view's 1280x720 primary rays that hit, from the
 // splat's starts, walked once each in image order, then each twice in a row; the second
 // walk's time is the difference (best of 7 passes each, one thread). Compiled by hand as
 // results/embree/s30_probes/walk_probe.cpp says; arguments STRUCTURE.ssv SCENE VIEW.
