@@ -8,9 +8,8 @@
 #include <cstdio>
 
 #include "raytrace/cpu/cpu_tracer.h"
-#include "raytrace/render/camera.h"
-#include "structures/structure_file.h"
 #include "results/embree/probe_best_of.h"
+#include "results/embree/probe_frame.h"
 
 using namespace ssv;
 
@@ -19,13 +18,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: walk_twice STRUCTURE.ssv SCENE VIEW\n");
     return 2;
   }
-  const Structure s = load_structure(argv[1]);
-  const View v = named_view(argv[2], argv[3]);
-  const auto rays = primary_rays(v, s.info().grid, 1280, 720);
-  SplatPass splat(splat_camera(v, s.info().grid, 1280, 720), 1);
-  splat.prepare(s, splat_boxes_of(s));
-  std::vector<float> start(rays.size());
-  splat.starts_into(s, rays, start);
+  const ProbeFrame f = probe_frame(argv[1], argv[2], argv[3]);
+  const Structure& s = f.s;
+  const auto& rays = f.rays;
+  const auto& start = f.start;
   const auto hits = trace_rays(s, rays, 1, start);
   std::vector<SsvRay> once, twice;
   std::vector<float> s1, s2;

@@ -8,9 +8,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "raytrace/cpu/cpu_tracer.h"
-#include "raytrace/render/camera.h"
-#include "structures/structure_file.h"
+#include "results/embree/probe_frame.h"
 
 using namespace ssv;
 
@@ -19,14 +17,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: iteration_histogram STRUCTURE.ssv SCENE VIEW\n");
     return 2;
   }
-  const Structure s = load_structure(argv[1]);
-  const View v = named_view(argv[2], argv[3]);
-  const auto rays = primary_rays(v, s.info().grid, 1280, 720);
-  SplatPass splat(splat_camera(v, s.info().grid, 1280, 720), 1);
-  splat.prepare(s, splat_boxes_of(s));
-  std::vector<float> start(rays.size());
-  splat.starts_into(s, rays, start);
-  const auto hits = trace_rays(s, rays, 1, start);
+  const ProbeFrame f = probe_frame(argv[1], argv[2], argv[3]);
+  const auto& rays = f.rays;
+  const auto& start = f.start;
+  const auto hits = trace_rays(f.s, rays, 1, start);
   // Bucket k holds the rays of (top[k - 1], top[k]] iterations.
   const std::vector<uint32_t> top = {2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 128, 256, UINT32_MAX};
   std::vector<double> walked(top.size()), iterations(top.size());

@@ -20,9 +20,8 @@
 
 #include "raytrace/cpu/cpu_tracer.h"
 #include "raytrace/cpu/traversal.h"
-#include "raytrace/render/camera.h"
-#include "structures/structure_file.h"
 #include "results/embree/probe_best_of.h"
+#include "results/embree/probe_frame.h"
 
 using namespace ssv;
 
@@ -85,18 +84,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: walk_oracle STRUCTURE.ssv SCENE VIEW PASSES\n");
     return 2;
   }
-  const Structure s = load_structure(argv[1]);
+  const ProbeFrame f = probe_frame(argv[1], argv[2], argv[3]);
+  const Structure& s = f.s;
   if (s.info().format != Format::kSvdag) {
     std::fprintf(stderr, "walk_oracle: an SVDAG structure, please\n");
     return 2;
   }
-  const View v = named_view(argv[2], argv[3]);
   const int passes = std::atoi(argv[4]);
-  const auto rays = primary_rays(v, s.info().grid, 1280, 720);
-  SplatPass splat(splat_camera(v, s.info().grid, 1280, 720), 1);
-  splat.prepare(s, splat_boxes_of(s));
-  std::vector<float> start(rays.size());
-  splat.starts_into(s, rays, start);
+  const auto& rays = f.rays;
+  const auto& start = f.start;
   const auto ref = trace_rays(s, rays, 1, start);
   // The nodes each ray reads, in the order of the plain walk (the same hand-over).
   std::vector<uint32_t> nodes;

@@ -1,0 +1,26 @@
+// The frame most hand-compiled probes of results/embree/s*_probes work on: a structure,
+// one named view's 1280x720 primary rays and their splat starts (one thread, the
+// structure's node boxes), as `render` and `accuracy` trace them.
+#pragma once
+#include <vector>
+
+#include "raytrace/cpu/cpu_tracer.h"
+#include "raytrace/render/camera.h"
+#include "structures/structure_file.h"
+
+struct ProbeFrame {
+  ssv::Structure s;
+  ssv::View v;
+  std::vector<ssv::SsvRay> rays;
+  std::vector<float> start;
+};
+
+inline ProbeFrame probe_frame(const char* structure, const char* scene, const char* view) {
+  ProbeFrame f{ssv::load_structure(structure), ssv::named_view(scene, view), {}, {}};
+  f.rays = ssv::primary_rays(f.v, f.s.info().grid, 1280, 720);
+  ssv::SplatPass splat(ssv::splat_camera(f.v, f.s.info().grid, 1280, 720), 1);
+  splat.prepare(f.s, ssv::splat_boxes_of(f.s));
+  f.start.resize(f.rays.size());
+  splat.starts_into(f.s, f.rays, f.start);
+  return f;
+}
