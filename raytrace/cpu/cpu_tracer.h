@@ -85,11 +85,15 @@ struct SplatBoxes {
 std::shared_ptr<const SplatBoxes> splat_boxes_of(const Structure& s);
 // What one band of rows of the splat pass works in, kept across frames.
 struct SplatScratch {
-  std::vector<float> first, ix, iy, iz;
+  std::vector<float> first, ix, iy, iz, half_step;  // ix, iy, iz, half_step: the band's rays'
   std::vector<uint8_t> closed;
   std::vector<int> open;
   const SplatBoxes* boxes = nullptr;  // the pass's, or none
   bool one_pixel_fill = false;         // the fill without its 4-wide path (tests compare the two)
+  // The rays are the same at every call (SplatPass::set_fixed_rays): their copies above,
+  // once made for rows [held_begin, held_end) of an image `held_width` wide, are kept.
+  bool fixed_rays = false;
+  int held_begin = 0, held_end = 0, held_width = 0;
 };
 // The splat pass of one camera: per pixel of its primary rays `rays` (row-major), a time
 // before which the ray hits nothing, +inf where it hits nothing at all, into `out`; the
@@ -106,6 +110,12 @@ class SplatPass {
   // The fill one pixel at a time only (what the 4-wide fill is tested against).
   void set_one_pixel_fill(bool on) {
     for (SplatScratch& b : bands_) b.one_pixel_fill = on;
+  }
+  // The caller passes the same rays at every call (a view's primary rays, frame after
+  // frame): the pass copies what it reads of them (the reciprocals, checked to leave one
+  // eye) at the first call only; later calls read rays[0] and the count alone.
+  void set_fixed_rays(bool on) {
+    for (SplatScratch& b : bands_) b.fixed_rays = on, b.held_end = b.held_begin;
   }
 
  private:

@@ -218,14 +218,23 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
   // The band's buffers, kept across frames by the caller (fresh pages every frame cost
   // as much as the pass).
   std::vector<float>& first = scratch.first;
-  std::vector<float>&ix = scratch.ix, &iy = scratch.iy, &iz = scratch.iz;
+  std::vector<float>&ix = scratch.ix, &iy = scratch.iy, &iz = scratch.iz, &half_step = scratch.half_step;
   first.assign(np + kFillPad, kOpen);
-  ix.resize(np + kFillPad), iy.resize(np + kFillPad), iz.resize(np + kFillPad);
-  for (size_t i = np; i < np + kFillPad; ++i) ix[i] = iy[i] = iz[i] = 0.0f;
-  for (size_t i = 0; i < np; ++i) {
-    const SsvRay& r = rays[p0 + i];
-    if (r.ox != rays[0].ox || r.oy != rays[0].oy || r.oz != rays[0].oz) throw UsageError("splat: the rays must leave one eye");
-    ix[i] = r.ix, iy[i] = r.iy, iz[i] = r.iz;
+  // The band's copies of the rays' reciprocals, which the fill reads pixel after pixel, and
+  // each ray's start slack: half a voxel step on its major axis (the last pass below).
+  // With fixed rays, made at the first call only: reading the frame's rays (40 bytes each)
+  // cost the bunny's 2K^3 splat 2.4 ms of 18.6, the motorbike's 2.0 of 20.2.
+  if (!scratch.fixed_rays || scratch.held_begin != y_begin || scratch.held_end != y_end || scratch.held_width != W) {
+    scratch.held_end = scratch.held_begin;  // none held while the copies are made (an exception may stop them)
+    ix.resize(np + kFillPad), iy.resize(np + kFillPad), iz.resize(np + kFillPad), half_step.resize(np);
+    for (size_t i = np; i < np + kFillPad; ++i) ix[i] = iy[i] = iz[i] = 0.0f;
+    for (size_t i = 0; i < np; ++i) {
+      const SsvRay& r = rays[p0 + i];
+      if (r.ox != rays[0].ox || r.oy != rays[0].oy || r.oz != rays[0].oz) throw UsageError("splat: the rays must leave one eye");
+      ix[i] = r.ix, iy[i] = r.iy, iz[i] = r.iz;
+      half_step[i] = 0.5f * std::min({std::abs(r.ix), std::abs(r.iy), std::abs(r.iz)});
+    }
+    scratch.held_begin = y_begin, scratch.held_end = y_end, scratch.held_width = W;
   }
   std::vector<uint8_t>& closed_px = scratch.closed;
   closed_px.assign(np + kFillPad, 0);
@@ -417,12 +426,9 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
   // the entry and the walk's times (the splat tests pass without it, from eyes six grid
   // widths from a 2^18 grid, and fail with the start a fifth of a voxel later than the
   // enlarged box's entry). The beam's two voxels cost conference 8K^3 0.6 iterations a ray.
-  // From the band's copies of the reciprocals, not the rays: a frame's rays (40 bytes each)
-  // outgrow the caches, and a pass over them cost the bunny's 2K^3 splat 1 ms of 22.
-  for (size_t i = 0; i < np; ++i) {
-    const float half_step = 0.5f * std::min({std::abs(ix[i]), std::abs(iy[i]), std::abs(iz[i])});
-    start[p0 + i] = first[i] == kOpen ? kOpen : std::max(0.0f, first[i] - half_step);
-  }
+  // From the band's copies, not the rays: a frame's rays (40 bytes each) outgrow the
+  // caches, and a pass over them cost the bunny's 2K^3 splat 1 ms of 22.
+  for (size_t i = 0; i < np; ++i) start[p0 + i] = first[i] == kOpen ? kOpen : std::max(0.0f, first[i] - half_step[i]);
 }
 
 }  // namespace ssv::rt

@@ -250,6 +250,7 @@ PrimaryTrace::PrimaryTrace(const Structure& s, const View& v, int width, int hei
   if (splat_) {
     splats_ = SplatPass(splat_camera(v, g, width, height), threads);
     splats_.prepare(s, setup_.boxes);
+    splats_.set_fixed_rays(true);
   }
   if (beam_on_) tile_rays_ = beam_rays(v, g, width, height, setup_.beam->side);
   if (start_pass) starts_.resize(size_t(width) * size_t(height));

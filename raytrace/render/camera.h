@@ -83,7 +83,9 @@ class PrimaryTrace {
  public:
   PrimaryTrace(const Structure& s, const View& v, int width, int height, int threads, bool start_pass, bool splat,
                const StartPassSetup* setup = nullptr);
-  // One frame: the pass's starts, then the walk of every ray of primary_rays(v, ...).
+  // One frame: the pass's starts, then the walk of every ray. `rays` are primary_rays(v,
+  // ...) of the view and size given at construction, the same at every frame: the splat
+  // keeps what it reads of them (SplatPass::set_fixed_rays) from the first frame on.
   void trace_into(const Structure& s, std::span<const SsvRay> rays, std::span<SsvHit> out);
   bool splat() const { return splat_; }
   bool beam() const { return beam_on_; }

@@ -329,6 +329,79 @@ TEST(SplatBoxesTable, FinishedTableFindsWhatTheHashedOneFinds) {
   EXPECT_EQ(one.find(3, 0xFFFFFFF0u), nullptr);
 }
 
+// With fixed rays the pass copies what it reads of them at its first call only: its starts
+// are a plain pass's, bit for bit, at every call, and stay those of the first rays when
+// other rays are passed (the caller's promise broken, to show the copies are kept), until
+// the promise is given again.
+TEST(Splat, FixedRaysAreCopiedOnce) {
+  StructureRequest sreq;
+  sreq.formats = {Format::kSvdag};
+  const test::Reduced x = test::reduce_scene("atrium", 8, sreq);
+  const Structure s = std::move(encode_all(x.r, x.in, sreq).at(0));
+  const View v = named_view("proc:atrium", "overview");
+  const int width = 61, height = 37;
+  std::vector<SsvRay> rays = primary_rays(v, s.info().grid, width, height);
+  const SplatCamera cam = splat_camera(v, s.info().grid, width, height);
+  SplatPass fixed(cam, 2), plain(cam, 2);
+  fixed.prepare(s, splat_boxes_of(s));
+  plain.prepare(s, splat_boxes_of(s));
+  fixed.set_fixed_rays(true);
+  auto bits = [](const std::vector<float>& a) {
+    std::vector<uint32_t> b(a.size());
+    for (size_t i = 0; i < a.size(); ++i) b[i] = std::bit_cast<uint32_t>(a[i]);
+    return b;
+  };
+  std::vector<float> first(rays.size()), again(rays.size()), other(rays.size()), out(rays.size());
+  plain.starts_into(s, rays, first);
+  size_t finite = 0;
+  for (float t : first) finite += std::isfinite(t);
+  ASSERT_GT(finite, rays.size() / 4);  // the view sees the scene: the starts say something
+  for (int call = 0; call < 3; ++call) {
+    fixed.starts_into(s, rays, out);
+    ASSERT_EQ(bits(out), bits(first)) << "call " << call;
+  }
+  // The same eye, other directions: each ray turned towards its neighbour's.
+  std::vector<SsvRay> turned = rays;
+  for (size_t i = 0; i + 1 < turned.size(); ++i) {
+    turned[i].dx = rays[i + 1].dx, turned[i].dy = rays[i + 1].dy, turned[i].dz = rays[i + 1].dz;
+    turned[i].ix = rays[i + 1].ix, turned[i].iy = rays[i + 1].iy, turned[i].iz = rays[i + 1].iz;
+  }
+  plain.starts_into(s, turned, other);
+  ASSERT_NE(bits(other), bits(first));
+  fixed.starts_into(s, turned, out);
+  EXPECT_EQ(bits(out), bits(first));
+  fixed.set_fixed_rays(true);
+  fixed.starts_into(s, turned, out);
+  EXPECT_EQ(bits(out), bits(other));
+  plain.starts_into(s, rays, again);
+  EXPECT_EQ(bits(again), bits(first));  // a plain pass copies at every call
+}
+
+// A frame of a PrimaryTrace with the splat, the same at every frame and the walk's from the
+// grid entry (its splat's rays fixed from the first frame on).
+TEST(Splat, PrimaryTraceFramesAreAlike) {
+  StructureRequest sreq;
+  sreq.formats = {Format::kSsvdag};
+  const test::Reduced x = test::reduce_scene("plant", 8, sreq);
+  const Structure s = std::move(encode_all(x.r, x.in, sreq).at(0));
+  const View v = named_view("proc:plant", "overview");
+  const int width = 48, height = 30;
+  const auto rays = primary_rays(v, s.info().grid, width, height);
+  const auto cold = trace_rays(s, rays, 1);
+  PrimaryTrace primary(s, v, width, height, 2, true, true);
+  ASSERT_TRUE(primary.splat());
+  std::vector<SsvHit> hits(rays.size());
+  size_t seen = 0;
+  for (int frame = 0; frame < 3; ++frame) {
+    primary.trace_into(s, rays, hits);
+    for (size_t i = 0; i < rays.size(); ++i) {
+      seen += hits[i].hit;
+      ASSERT_NO_FATAL_FAILURE(expect_same_walk(cold[i], hits[i], "frame " + std::to_string(frame) + " pixel " + std::to_string(i)));
+    }
+  }
+  EXPECT_GT(seen, 3 * rays.size() / 10);
+}
+
 TEST(Splat, RaysFromTwoEyesAreAnError) {
   StructureRequest sreq;
   sreq.formats = {Format::kSvdag};
