@@ -13,6 +13,12 @@ endif()
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_compile_options(-mpopcnt)
 endif()
+# Every function starts on a 64-byte line, so a change elsewhere in a translation unit no
+# longer moves the walk's loops within their cache lines: a splat change moved SSVDAG's
+# walk from 32 to 48 bytes past a line and its motorbike 2K^3 frames took 4-5 % longer with
+# the walk's code unchanged (raytrace/README.md, "Stop 32"), which A/B runs between builds
+# would have charged to the change.
+add_compile_options(-falign-functions=64)
 
 option(SSVDAG_BUILD_TESTS "Build the unit tests" ON)
 option(SSVDAG_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
