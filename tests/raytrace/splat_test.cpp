@@ -329,15 +329,20 @@ TEST(SplatBoxesTable, FinishedTableFindsWhatTheHashedOneFinds) {
   EXPECT_EQ(one.find(3, 0xFFFFFFF0u), nullptr);
 }
 
+// The structure of format f encoded from a procedural scene at 2^levels.
+Structure scene_structure(const char* scene, int levels, Format f) {
+  StructureRequest sreq;
+  sreq.formats = {f};
+  const test::Reduced x = test::reduce_scene(scene, levels, sreq);
+  return std::move(encode_all(x.r, x.in, sreq).at(0));
+}
+
 // With fixed rays the pass copies what it reads of them at its first call only: its starts
 // are a plain pass's, bit for bit, at every call, and stay those of the first rays when
 // other rays are passed (the caller's promise broken, to show the copies are kept), until
 // the promise is given again.
 TEST(Splat, FixedRaysAreCopiedOnce) {
-  StructureRequest sreq;
-  sreq.formats = {Format::kSvdag};
-  const test::Reduced x = test::reduce_scene("atrium", 8, sreq);
-  const Structure s = std::move(encode_all(x.r, x.in, sreq).at(0));
+  const Structure s = scene_structure("atrium", 8, Format::kSvdag);
   const View v = named_view("proc:atrium", "overview");
   const int width = 61, height = 37;
   std::vector<SsvRay> rays = primary_rays(v, s.info().grid, width, height);
@@ -380,10 +385,7 @@ TEST(Splat, FixedRaysAreCopiedOnce) {
 // A frame of a PrimaryTrace with the splat, the same at every frame and the walk's from the
 // grid entry (its splat's rays fixed from the first frame on).
 TEST(Splat, PrimaryTraceFramesAreAlike) {
-  StructureRequest sreq;
-  sreq.formats = {Format::kSsvdag};
-  const test::Reduced x = test::reduce_scene("plant", 8, sreq);
-  const Structure s = std::move(encode_all(x.r, x.in, sreq).at(0));
+  const Structure s = scene_structure("plant", 8, Format::kSsvdag);
   const View v = named_view("proc:plant", "overview");
   const int width = 48, height = 30;
   const auto rays = primary_rays(v, s.info().grid, width, height);
@@ -403,10 +405,7 @@ TEST(Splat, PrimaryTraceFramesAreAlike) {
 }
 
 TEST(Splat, RaysFromTwoEyesAreAnError) {
-  StructureRequest sreq;
-  sreq.formats = {Format::kSvdag};
-  const test::Reduced x = test::reduce_scene("plant", 6, sreq);
-  const Structure s = std::move(encode_all(x.r, x.in, sreq).at(0));
+  const Structure s = scene_structure("plant", 6, Format::kSvdag);
   View v = named_view("proc:plant", "overview");
   std::vector<SsvRay> rays = primary_rays(v, s.info().grid, 8, 4);
   std::vector<float> out(rays.size());
