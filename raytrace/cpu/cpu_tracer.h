@@ -85,7 +85,9 @@ struct SplatBoxes {
 std::shared_ptr<const SplatBoxes> splat_boxes_of(const Structure& s);
 // What one band of rows of the splat pass works in, kept across frames.
 struct SplatScratch {
-  std::vector<float> first, ix, iy, iz, half_step;  // ix, iy, iz, half_step: the band's rays'
+  // first: each pixel's least entry; ix, iy, iz, half_step: copies of the band's rays'
+  // reciprocals and start slacks (half a voxel step on the major axis).
+  std::vector<float> first, ix, iy, iz, half_step;
   std::vector<uint8_t> closed;
   std::vector<int> open;
   const SplatBoxes* boxes = nullptr;  // the pass's, or none
