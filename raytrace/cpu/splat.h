@@ -27,6 +27,7 @@
 // returns a miss at once). Nodes that cannot hold a pixel's ray are only skipped by a
 // conservative rectangle (the clipped box's projection).
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -55,6 +56,10 @@ constexpr int kBoxLevelsAbove = 1;
 // The band's per-pixel buffers hold this many more, which the 4-wide fill reads past a
 // row's last pixel (and masks out).
 constexpr size_t kFillPad = 4;
+// The closed bytes hold this many more, which the closed test's word reads of a tile's row
+// read past the last row (and mask out).
+constexpr size_t kClosedPad = 8;
+static_assert(kClosedPad >= kFillPad);
 
 // A box [lo, hi) per axis inside a node of side `side` (voxels, relative to its low corner),
 // packed for SplatBoxes: units of max(1, side / 1024), the low corner rounded down, the high
@@ -237,14 +242,17 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     scratch.held_begin = y_begin, scratch.held_end = y_end, scratch.held_width = W;
   }
   std::vector<uint8_t>& closed_px = scratch.closed;
-  closed_px.assign(np + kFillPad, 0);
+  closed_px.assign(np + kClosedPad, 0);
   constexpr int kTile = 8;
   const int tiles_x = (W + kTile - 1) / kTile;
   const int ty_begin = y_begin / kTile, tiles_y = (y_end - 1) / kTile - ty_begin + 1;
   std::vector<int>& open = scratch.open;
-  open.assign(size_t(tiles_x) * size_t(tiles_y), 0);
-  for (int y = y_begin; y < y_end; ++y)
-    for (int x = 0; x < W; ++x) ++open[size_t(y / kTile - ty_begin) * tiles_x + size_t(x / kTile)];
+  open.resize(size_t(tiles_x) * size_t(tiles_y));
+  // Each tile's pixels inside the band, all open.
+  for (int ty = 0; ty < tiles_y; ++ty) {
+    const int ya = std::max(y_begin, (ty_begin + ty) * kTile), yb = std::min(y_end, (ty_begin + ty + 1) * kTile);
+    for (int tx = 0; tx < tiles_x; ++tx) open[size_t(ty) * tiles_x + size_t(tx)] = (yb - ya) * (std::min(W, (tx + 1) * kTile) - tx * kTile);
+  }
   const float o[3] = {rays[0].ox, rays[0].oy, rays[0].oz};
   const double* e = c.eye;
   // Points of a pixel ray nearer than one voxel to the eye's plane lie within r_near of
@@ -285,15 +293,19 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
       sy0 = std::min(sy0, y * rz), sy1 = std::max(sy1, y * rz);
       any = true;
     };
+    int front = 0;
     for (int i = 0; i < 8; ++i)
-      if (Z[i] >= eps) add(X[i], Y[i], Z[i]);
-    for (int i = 0; i < 8; ++i)
-      for (int bit = 1; bit < 8; bit <<= 1) {
-        const int j = i | bit;
-        if (j == i || (Z[i] < eps) == (Z[j] < eps)) continue;
-        const double u = (eps - Z[i]) / (Z[j] - Z[i]);
-        add(X[i] + u * (X[j] - X[i]), Y[i] + u * (Y[j] - Y[i]), eps);
-      }
+      if (Z[i] >= eps) add(X[i], Y[i], Z[i]), ++front;
+    // An edge crosses the plane only between a corner in front of it and one behind.
+    if (front > 0 && front < 8) {
+      for (int i = 0; i < 8; ++i)
+        for (int bit = 1; bit < 8; bit <<= 1) {
+          const int j = i | bit;
+          if (j == i || (Z[i] < eps) == (Z[j] < eps)) continue;
+          const double u = (eps - Z[i]) / (Z[j] - Z[i]);
+          add(X[i] + u * (X[j] - X[i]), Y[i] + u * (Y[j] - Y[i]), eps);
+        }
+    }
     if (!any) return false;
     const double fx0 = sx0 * px_scale + 0.5 * W - 0.5, fx1 = sx1 * px_scale + 0.5 * W - 0.5;
     const double fy0 = 0.5 * H - sy1 * py_scale - 0.5, fy1 = 0.5 * H - sy0 * py_scale - 0.5;
@@ -310,9 +322,21 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
         if (open[size_t(ty - ty_begin) * tiles_x + size_t(tx)] == 0) continue;
         const int ya = std::max(y0, ty * kTile), yb = std::min(y1, ty * kTile + kTile - 1);
         const int xa = std::max(x0, tx * kTile), xb = std::min(x1, tx * kTile + kTile - 1);
-        for (int y = ya; y <= yb; ++y)
-          for (int x = xa; x <= xb; ++x)
-            if (!closed_px[size_t(y - y_begin) * W + size_t(x)]) return false;
+        // The tile's row as one word (the buffer holds kClosedPad more bytes), the bytes of
+        // xa..xb selected: all closed when each of them is 1.
+        if constexpr (std::endian::native == std::endian::little) {
+          const int shift = 8 * (xa - tx * kTile);
+          const uint64_t sel = (~uint64_t(0) >> (56 - 8 * (xb - xa))) << shift;
+          for (int y = ya; y <= yb; ++y) {
+            uint64_t row;
+            std::memcpy(&row, closed_px.data() + size_t(y - y_begin) * W + size_t(tx * kTile), 8);
+            if ((row & sel) != (0x0101010101010101ull & sel)) return false;
+          }
+        } else {
+          for (int y = ya; y <= yb; ++y)
+            for (int x = xa; x <= xb; ++x)
+              if (!closed_px[size_t(y - y_begin) * W + size_t(x)]) return false;
+        }
       }
     return true;
   };
@@ -385,7 +409,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     return occ;
   };
   auto visit = [&](auto&& self, int d, ssv_uint node, ssv_uint state, uint32_t x, uint32_t y, uint32_t z) -> void {
-    const double side = std::ldexp(1.0, levels - d);
+    const double side = double(int64_t(1) << (levels - d));  // not std::ldexp: a library call a visit
     const double lo[3] = {x * side, y * side, z * side};
     const double hi[3] = {lo[0] + side, lo[1] + side, lo[2] + side};
     // The rectangle of the box a little larger than the one filled, for its rounding.
