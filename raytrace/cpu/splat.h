@@ -61,6 +61,15 @@ constexpr size_t kFillPad = 4;
 constexpr size_t kClosedPad = 8;
 static_assert(kClosedPad >= kFillPad);
 
+// The mask of bytes first .. first + count - 1 (in memory order, 1 <= count, first + count
+// <= 8) of a 64-bit word read from memory.
+constexpr uint64_t byte_run(int first, int count) {
+  const uint64_t run = ~uint64_t(0) >> (64 - 8 * count);
+  if constexpr (std::endian::native == std::endian::little) return run << (8 * first);
+  return (run << (64 - 8 * count)) >> (8 * first);
+}
+static_assert(byte_run(0, 8) == ~uint64_t(0) && byte_run(7, 1) != 0 && byte_run(2, 3) != byte_run(3, 3));
+
 // A box [lo, hi) per axis inside a node of side `side` (voxels, relative to its low corner),
 // packed for SplatBoxes: units of max(1, side / 1024), the low corner rounded down, the high
 // one up, so the unpacked box holds the packed one.
@@ -324,18 +333,11 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
         const int xa = std::max(x0, tx * kTile), xb = std::min(x1, tx * kTile + kTile - 1);
         // The tile's row as one word (the buffer holds kClosedPad more bytes), the bytes of
         // xa..xb selected: all closed when each of them is 1.
-        if constexpr (std::endian::native == std::endian::little) {
-          const int shift = 8 * (xa - tx * kTile);
-          const uint64_t sel = (~uint64_t(0) >> (56 - 8 * (xb - xa))) << shift;
-          for (int y = ya; y <= yb; ++y) {
-            uint64_t row;
-            std::memcpy(&row, closed_px.data() + size_t(y - y_begin) * W + size_t(tx * kTile), 8);
-            if ((row & sel) != (0x0101010101010101ull & sel)) return false;
-          }
-        } else {
-          for (int y = ya; y <= yb; ++y)
-            for (int x = xa; x <= xb; ++x)
-              if (!closed_px[size_t(y - y_begin) * W + size_t(x)]) return false;
+        const uint64_t sel = byte_run(xa - tx * kTile, xb - xa + 1);
+        for (int y = ya; y <= yb; ++y) {
+          uint64_t row;
+          std::memcpy(&row, closed_px.data() + size_t(y - y_begin) * W + size_t(tx * kTile), 8);
+          if ((row & sel) != (0x0101010101010101ull & sel)) return false;
         }
       }
     return true;
