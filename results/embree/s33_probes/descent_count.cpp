@@ -18,7 +18,6 @@ namespace {
 struct Count {
   static inline uint64_t n_has = 0, n_child = 0, n_leaf = 0;
   static inline std::unordered_set<uint64_t>* seen = nullptr;
-  static inline int levels = 0;
   static void note(ssv_uint l, ssv_uint n) { if (seen) seen->insert((uint64_t(l) << 32) | n); }
   static ssv_uint root(ssv_buf_t b) { return SvdagFormat::root(b); }
   static ssv_uint root_tag(ssv_buf_t b) { return SvdagFormat::root_tag(b); }
@@ -30,8 +29,16 @@ struct Count {
 float len(const SsvRay& r) { return std::sqrt(r.dx * r.dx + r.dy * r.dy + r.dz * r.dz); }
 }  // namespace
 int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: descent_count STRUCTURE.ssv SCENE VIEW\n");
+    return 2;
+  }
   const ProbeFrame f = probe_frame(argv[1], argv[2], argv[3]);
   const ssv_buf_t b{f.s.words().data()};
+  if (f.s.info().format != Format::kSvdag || svdag_leaf2(b) == 0u) {
+    std::fprintf(stderr, "descent_count: an SVDAG with 2^3 leaves, please (its byte count reads their nodes)\n");
+    return 2;
+  }
   const uint32_t levels = uint32_t(f.s.info().levels);
   const auto ref = trace_rays(f.s, f.rays, 1, f.start);
   std::vector<SsvRay> hr; std::vector<float> hs, hi;
@@ -44,10 +51,9 @@ int main(int argc, char** argv) {
     uint64_t it = 0;
     for (size_t i = 0; i < hr.size(); ++i) it += rt::Traversal<Count>::ssv_walk(b, levels, hr[i], k == 0 ? hs[i] : hi[i], w).iterations;
     uint64_t bytes = 0;
-    for (uint64_t key : seen) {
-      const ssv_uint l = ssv_uint(key >> 32), n = ssv_uint(key);
-      bytes += l == 99 ? 4 * (1 + __builtin_popcount(f.s.words()[n] & 0xFF)) : 4 * (1 + __builtin_popcount(f.s.words()[n] & 0xFF));
-    }
+    // Every node read, the bricks' too (level L-2 nodes of 2^3 leaves), is a header and one
+    // pointer word per present child.
+    for (uint64_t key : seen) bytes += 4 * (1 + __builtin_popcount(f.s.words()[ssv_uint(key)] & 0xFF));
     const double nh = double(hr.size());
     std::printf("%s %s hits from %s: %zu hits, %.2f iterations, %.2f child tests, %.2f descents, %.2f bricks a hit; %zu distinct nodes read (%.1f MB)\n",
                 argv[1], argv[3], k == 0 ? "the splat's start" : "0.3 voxel before", hr.size(), it / nh, Count::n_has / nh, Count::n_child / nh, Count::n_leaf / nh, seen.size(), bytes / 1e6);
