@@ -92,6 +92,8 @@ struct SplatScratch {
   std::vector<int> open;
   const SplatBoxes* boxes = nullptr;  // the pass's, or none
   bool one_pixel_fill = false;         // the fill without its 4-wide path (tests compare the two)
+  bool shallow = true;                 // nodes with shallow boxes splatted up to kSplatShallowPixels (splat.h)
+  uint64_t visits = 0;                 // the nodes the last pass visited (projected)
   // The rays are the same at every call (SplatPass::set_fixed_rays): their copies above,
   // once made for rows [held_begin, held_end) of an image `held_width` wide, are kept.
   bool fixed_rays = false;
@@ -112,6 +114,17 @@ class SplatPass {
   // The fill one pixel at a time only (what the 4-wide fill is tested against).
   void set_one_pixel_fill(bool on) {
     for (SplatScratch& b : bands_) b.one_pixel_fill = on;
+  }
+  // Without the shallow boxes' rule (splat.h, kSplatShallowPixels): only nodes of at most
+  // kSplatPixels pixels are splatted (the same hits, other starts; for comparisons).
+  void set_shallow_rule(bool on) {
+    for (SplatScratch& b : bands_) b.shallow = on;
+  }
+  // The nodes the last pass visited, all bands: what a visit's cost is counted against.
+  uint64_t visits() const {
+    uint64_t n = 0;
+    for (const SplatScratch& b : bands_) n += b.visits;
+    return n;
   }
   // The caller passes the same rays at every call (a view's primary rays, frame after
   // frame): the pass copies what it reads of them (the reciprocals, checked to leave one

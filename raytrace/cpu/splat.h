@@ -1,7 +1,8 @@
 #pragma once
 // The splat pass for primary rays (C++ tracer only): the structure's nodes visited front
 // to back from the eye, each projected to the pixels whose rays may enter it; a node small
-// on screen (at most kSplatPixels pixels) or at the brick level is splatted: each of
+// on screen (at most kSplatPixels pixels, or kSplatShallowPixels with a box shallow along
+// the view) or at the brick level is splatted: each of
 // those pixels whose ray enters its box (enlarged by a quarter voxel) keeps the least
 // such entry time, less half a voxel, as its start (ssv_trace_from). The box splatted is
 // that of the node's present children (of a brick, its non-empty 2^3 blocks): it holds
@@ -48,8 +49,16 @@ namespace ssv::rt {
 // the walk's loop; with the brick walk (traverse.h, SSV_BRICK_WALK) the steps cost less,
 // and 128 with the box table down to the level above the bricks gave the fastest frames
 // of 32, 64, 128 and 256 with one or two levels boxed; stop 31 tried 64-256 again with
-// the 4-wide fill (raytrace/profile_stops.md, "Stop 29" and "Stop 31").
-constexpr int kSplatPixels = 128;
+// the 4-wide fill (raytrace/profile_stops.md, "Stop 29" and "Stop 31"). Stop 34 split it
+// by the box's depth: 64 was faster than 128 on the scanned meshes (their curved
+// surfaces' boxes are deep: finer ones start the rays nearer) and slower in the
+// interiors, where 256 was faster (a wall's box is shallow: its children's start its
+// pixels hardly later). So a node of at most kSplatShallowPixels pixels whose voxels' box
+// is at most kShallowVoxels deep along the camera's axis is splatted too (nodes with a
+// box in the table only: raytrace/README.md, "Stop 34").
+constexpr int kSplatPixels = 64;
+constexpr int kSplatShallowPixels = 512;
+constexpr double kShallowVoxels = 16;
 // Nodes at least this many levels above the bricks are filled with their voxels' box
 // (splat_boxes); the bricks with their non-empty 2^3 blocks' box.
 constexpr int kBoxLevelsAbove = 1;
@@ -410,7 +419,10 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     for (ssv_uint k = 0; k < 8; ++k) occ |= ((stored >> T::slot_of(state, k)) & 1u) << k;
     return occ;
   };
+  const int shallow_pixels = scratch.shallow ? kSplatShallowPixels : kSplatPixels;
+  uint64_t visits = 0;
   auto visit = [&](auto&& self, int d, ssv_uint node, ssv_uint state, uint32_t x, uint32_t y, uint32_t z) -> void {
+    ++visits;
     const double side = double(int64_t(1) << (levels - d));  // not std::ldexp: a library call a visit
     const double lo[3] = {x * side, y * side, z * side};
     const double hi[3] = {lo[0] + side, lo[1] + side, lo[2] + side};
@@ -419,20 +431,26 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     int x0, x1, y0, y1;
     if (!rect(rlo, rhi, x0, x1, y0, y1) || closed(x0, x1, y0, y1)) return;
     const double half = 0.5 * side;
-    if (d == finest || (x1 - x0 + 1) * (y1 - y0 + 1) <= kSplatPixels) {
-      double vlo[3], vhi[3];
-      if (d <= finest - kBoxLevelsAbove && boxes != nullptr) {
-        // The box of the node's voxels (splat_boxes), through the node's transform.
-        if (const uint64_t* v = boxes->find(d, node)) {
-          const int64_t iside = int64_t(1) << (levels - d);
-          int64_t slo[3], shi[3], tlo[3], thi[3];
-          unpack_box(*v, iside, slo, shi);
-          transform_box<T>(state, iside, slo, shi, tlo, thi);
-          for (int a = 0; a < 3; ++a) vlo[a] = lo[a] + double(tlo[a]), vhi[a] = lo[a] + double(thi[a]);
-          return fill(vlo, vhi, x0, x1, y0, y1);
+    const int pixels = (x1 - x0 + 1) * (y1 - y0 + 1);
+    bool splat = d == finest || pixels <= kSplatPixels;
+    if ((splat || pixels <= shallow_pixels) && d <= finest - kBoxLevelsAbove && boxes != nullptr) {
+      // The box of the node's voxels (splat_boxes), through the node's transform.
+      if (const uint64_t* v = boxes->find(d, node)) {
+        const int64_t iside = int64_t(1) << (levels - d);
+        int64_t slo[3], shi[3], tlo[3], thi[3];
+        unpack_box(*v, iside, slo, shi);
+        transform_box<T>(state, iside, slo, shi, tlo, thi);
+        double vlo[3], vhi[3], depth = 0;
+        for (int a = 0; a < 3; ++a) {
+          vlo[a] = lo[a] + double(tlo[a]), vhi[a] = lo[a] + double(thi[a]);
+          depth += std::abs(c.f[a]) * double(thi[a] - tlo[a]);  // the box's extent along the camera's axis
         }
+        if (splat || depth <= kShallowVoxels) return fill(vlo, vhi, x0, x1, y0, y1);
       }
+    }
+    if (splat) {
       // Else the box of its present children (no table, or a brick): only then are they read.
+      double vlo[3], vhi[3];
       const ssv_uint occ = present(d, node, state);
       for (int a = 0; a < 3; ++a) {
         const ssv_uint low = a == 0 ? 0x55u : (a == 1 ? 0x33u : 0x0Fu);  // slots on the low side of axis a
@@ -447,6 +465,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     });
   };
   visit(visit, 0, F::root(b), T::compose(0, F::root_tag(b)), 0, 0, 0);
+  scratch.visits = visits;
   // Half a voxel before the entry (the time of half a step on the ray's major axis): slack
   // beyond the quarter voxel of the enlarged box, which alone absorbs the rounding of both
   // the entry and the walk's times (the splat tests pass without it, from eyes six grid

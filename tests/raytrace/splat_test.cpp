@@ -337,6 +337,49 @@ Structure scene_structure(const char* scene, int levels, Format f) {
   return std::move(encode_all(x.r, x.in, sreq).at(0));
 }
 
+// A wall seen face on: its nodes' voxel boxes are one voxel deep along the view, so the
+// pass splats them whole up to kSplatShallowPixels pixels (splat.h) and visits fewer nodes
+// than with only the kSplatPixels bound; from either pass's starts every walk finds the
+// walk's hit from the grid entry.
+TEST(Splat, ShallowBoxesAreSplattedWhole) {
+  const int levels = 8;
+  const uint32_t n = 1u << levels;
+  std::vector<uint64_t> codes;
+  for (uint32_t y = 0; y < n; ++y)
+    for (uint32_t x = 0; x < n; ++x) codes.push_back(morton_encode(x, y, 100));
+  std::sort(codes.begin(), codes.end());
+  StructureRequest sreq;
+  sreq.formats = {Format::kSvdag, Format::kSsvdag};
+  const test::Reduced r = test::reduce_codes(codes, levels, sreq);
+  View v;
+  v.eye = {0.5, 0.5, -0.8};
+  v.target = {0.5, 0.5, 0.5};
+  const int width = 160, height = 120;
+  for (const Structure& s : encode_all(r.r, r.in, sreq)) {
+    const std::string what = format_name(s.info().format);
+    const auto rays = primary_rays(v, s.info().grid, width, height);
+    const auto cold = trace_rays(s, rays, 1);
+    const SplatCamera cam = splat_camera(v, s.info().grid, width, height);
+    SplatPass with(cam, 1), without(cam, 1);
+    with.prepare(s, splat_boxes_of(s));
+    without.prepare(s, splat_boxes_of(s));
+    without.set_shallow_rule(false);
+    std::vector<float> a(rays.size()), b(rays.size());
+    with.starts_into(s, rays, a);
+    without.starts_into(s, rays, b);
+    EXPECT_LT(2 * with.visits(), without.visits()) << what << ": " << with.visits() << " visits against " << without.visits();
+    size_t hits = 0;
+    for (const auto* starts : {&a, &b}) {
+      const auto h = trace_rays(s, rays, 1, *starts);
+      for (size_t i = 0; i < rays.size(); ++i) {
+        hits += cold[i].hit;
+        ASSERT_NO_FATAL_FAILURE(expect_same_walk(cold[i], h[i], what + " pixel " + std::to_string(i)));
+      }
+    }
+    EXPECT_GT(hits, rays.size());  // the wall fills most of the image, in both passes
+  }
+}
+
 // With fixed rays the pass copies what it reads of them at its first call only: its starts
 // are a plain pass's, bit for bit, at every call, and stay those of the first rays when
 // other rays are passed (the caller's promise broken, to show the copies are kept), until
