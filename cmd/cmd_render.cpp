@@ -113,6 +113,7 @@ Action add_render(CLI::App& app) {
                         {"beam", beam_json(r)},
                         {"beam_setup_seconds", r.beam_setup_seconds},
                         {"splat_setup_seconds", r.splat_setup_seconds},
+                        {"splat_visits", r.splat_visits},
                         {"image", o->out}};
     if (o->json)
       std::printf("%s\n", j.dump().c_str());

@@ -494,6 +494,7 @@ nlohmann::json trace_record(const TracedRun& t) {
           {"beam", beam_json(o)},
           {"beam_setup_seconds", o.beam_setup_seconds},
           {"splat_setup_seconds", o.splat_setup_seconds},
+          {"splat_visits", o.splat_visits},
           {"hit_voxel_hash", hex64(hit_voxel_hash(o.hits))}};
 }
 

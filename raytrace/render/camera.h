@@ -93,6 +93,7 @@ class PrimaryTrace {
   const BeamGrid& beam_grid() const { return *setup_.beam; }
   double beam_setup_seconds() const { return beam_on_ ? setup_.seconds : 0.0; }
   double splat_setup_seconds() const { return splat_ ? setup_.seconds : 0.0; }  // its node boxes
+  uint64_t splat_visits() const { return splat_ ? splats_.visits() : 0; }  // the last frame's (SplatPass::visits)
 
  private:
   int width_, height_, threads_;

@@ -55,6 +55,9 @@ struct RenderOutput {
   // The splat pass, when on: the seconds taken once per view to build the boxes of the
   // structure's nodes it fills (raytrace/cpu/splat.h; outside the frame times).
   double splat_setup_seconds = 0;
+  // The nodes the splat pass visited (projected) in the last frame, all bands of rows: what
+  // its cost grows with. Like the iterations it follows the bands, so the thread count.
+  uint64_t splat_visits = 0;
   bool bound_reached = false;     // some ray hit the iteration bound (a bug if ever true)
 };
 

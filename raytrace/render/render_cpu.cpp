@@ -153,6 +153,7 @@ RenderOutput render_cpu(const Structure& s, const RenderRequest& req) {
     for (const auto& x : sh) out.max_iterations = std::max<uint64_t>(out.max_iterations, x.iterations), out.bound_reached |= x.bound_reached;
   }
   out.primary_rays = n;
+  out.splat_visits = primary.splat_visits();
   out.hit_pixels = 0;
   out.lit_pixels = uint64_t(std::count(out.lit.begin(), out.lit.end(), uint8_t(1)));
   for (const auto& x : out.hits) {

@@ -42,6 +42,8 @@ void compare(const Structure& s, RenderRequest req, const std::string& what, uin
   const RenderOutput b = render_cpu(s, req);
   ASSERT_FALSE(a.splat);
   ASSERT_TRUE(b.splat);
+  ASSERT_EQ(a.splat_visits, 0u);
+  ASSERT_GT(b.splat_visits, 0u);  // at least the root
   ASSERT_STREQ(start_pass_name(b), "splat");
   ASSERT_EQ(a.hits.size(), b.hits.size());
   for (size_t i = 0; i < a.hits.size(); ++i) {
