@@ -1,8 +1,9 @@
 // What a hit's walk does from the splat's start and from 0.3 voxel before its voxel
 // (raytrace/README.md, "Stop 34"): iterations, descents, the empty cubes it leaves by
-// side (its exit steps; the brick walk's voxel steps are counted only in the iterations)
-// and its pops by the levels they climb. Not part of the build: it needs the counters of
-// walk_anatomy.diff (applied to a472ae4's traverse.h and traversal.h), then
+// side (its exit steps; the brick walk's voxel steps are counted only in the iterations),
+// how many of those steps stay in the parent node (to a sibling), and its pops by the
+// levels they climb. Not part of the build: it needs the counters of
+// walk_anatomy.diff (applied to traverse.h and traversal.h of a472ae4 or 5f7ad9c), then
 //
 //   c++ -O2 -DNDEBUG -mpopcnt -std=c++20 -I. results/embree/s34_probes/walk_anatomy.cpp \
 //     -o /tmp/walk_anatomy build/libssvdag_core.a $(LIBS)
@@ -18,11 +19,13 @@
 #include "structures/structure_file.h"
 using namespace ssv;
 static float length(const SsvRay& r) { return std::sqrt(r.dx * r.dx + r.dy * r.dy + r.dz * r.dz); }
-static void reset() { for (auto& x : rt::ssv_probe_hist) x = 0; for (auto& x : rt::ssv_probe_pops) x = 0; rt::ssv_probe_desc = 0; }
+static void reset() { for (auto& x : rt::ssv_probe_hist) x = 0; for (auto& x : rt::ssv_probe_pops) x = 0; rt::ssv_probe_desc = 0; for (auto& x : rt::ssv_probe_sib) x = 0; }
 static void show(const char* what, const std::vector<SsvHit>& h, size_t n) {
   uint64_t it = 0; for (auto& x : h) it += x.iterations;
   std::printf("%s: %.2f iterations, %.2f descents a hit; empty cubes left by side:", what, double(it) / n, double(rt::ssv_probe_desc) / n);
   for (int k = 0; k < 20; ++k) if (rt::ssv_probe_hist[k]) std::printf(" %d:%.2f", 1 << k, double(rt::ssv_probe_hist[k]) / n);
+  std::printf("; of them to a sibling:");
+  for (int k = 0; k < 20; ++k) if (rt::ssv_probe_sib[k]) std::printf(" %d:%.2f", 1 << k, double(rt::ssv_probe_sib[k]) / n);
   std::printf("; pops by levels:");
   for (int k = 0; k < 20; ++k) if (rt::ssv_probe_pops[k]) std::printf(" %d:%.2f", k, double(rt::ssv_probe_pops[k]) / n);
   std::printf("\n");
