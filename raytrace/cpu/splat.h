@@ -52,7 +52,7 @@ namespace ssv::rt {
 // the 4-wide fill (raytrace/profile_stops.md, "Stop 29" and "Stop 31"). Stop 34 split it
 // by the box's depth: 64 was faster than 128 on the scanned meshes (their curved
 // surfaces' boxes are deep: finer ones start the rays nearer) and slower in the
-// interiors, where 256 was faster (a wall's box is shallow: its children's start its
+// interiors, where 256 was faster (a wall's box is shallow: its children start its
 // pixels hardly later). So a node of at most kSplatShallowPixels pixels whose voxels' box
 // is at most kShallowVoxels deep along the camera's axis is splatted too (nodes with a
 // box in the table only: raytrace/README.md, "Stop 34").
