@@ -423,7 +423,8 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
   uint64_t visits = 0;
   auto visit = [&](auto&& self, int d, ssv_uint node, ssv_uint state, uint32_t x, uint32_t y, uint32_t z) -> void {
     ++visits;
-    const double side = double(int64_t(1) << (levels - d));  // not std::ldexp: a library call a visit
+    const int64_t iside = int64_t(1) << (levels - d);
+    const double side = double(iside);  // not std::ldexp: a library call a visit
     const double lo[3] = {x * side, y * side, z * side};
     const double hi[3] = {lo[0] + side, lo[1] + side, lo[2] + side};
     // The rectangle of the box a little larger than the one filled, for its rounding.
@@ -436,7 +437,6 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     if ((splat || pixels <= shallow_pixels) && d <= finest - kBoxLevelsAbove && boxes != nullptr) {
       // The box of the node's voxels (splat_boxes), through the node's transform.
       if (const uint64_t* v = boxes->find(d, node)) {
-        const int64_t iside = int64_t(1) << (levels - d);
         int64_t slo[3], shi[3], tlo[3], thi[3];
         unpack_box(*v, iside, slo, shi);
         transform_box<T>(state, iside, slo, shi, tlo, thi);

@@ -361,24 +361,24 @@ TEST(Splat, ShallowBoxesAreSplattedWhole) {
     const std::string what = format_name(s.info().format);
     const auto rays = primary_rays(v, s.info().grid, width, height);
     const auto cold = trace_rays(s, rays, 1);
+    size_t hits = 0;
+    for (const SsvHit& h : cold) hits += h.hit;
+    EXPECT_GT(2 * hits, rays.size());  // the wall fills most of the image
     const SplatCamera cam = splat_camera(v, s.info().grid, width, height);
+    const auto boxes = splat_boxes_of(s);
     SplatPass with(cam, 1), without(cam, 1);
-    with.prepare(s, splat_boxes_of(s));
-    without.prepare(s, splat_boxes_of(s));
+    with.prepare(s, boxes);
+    without.prepare(s, boxes);
     without.set_shallow_rule(false);
     std::vector<float> a(rays.size()), b(rays.size());
     with.starts_into(s, rays, a);
     without.starts_into(s, rays, b);
     EXPECT_LT(2 * with.visits(), without.visits()) << what << ": " << with.visits() << " visits against " << without.visits();
-    size_t hits = 0;
     for (const auto* starts : {&a, &b}) {
       const auto h = trace_rays(s, rays, 1, *starts);
-      for (size_t i = 0; i < rays.size(); ++i) {
-        hits += cold[i].hit;
+      for (size_t i = 0; i < rays.size(); ++i)
         ASSERT_NO_FATAL_FAILURE(expect_same_walk(cold[i], h[i], what + " pixel " + std::to_string(i)));
-      }
     }
-    EXPECT_GT(hits, rays.size());  // the wall fills most of the image, in both passes
   }
 }
 
