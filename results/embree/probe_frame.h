@@ -2,6 +2,7 @@
 // one named view's 1280x720 primary rays and their splat starts (one thread, the
 // structure's node boxes), as `render` and `accuracy` trace them.
 #pragma once
+#include <cmath>
 #include <vector>
 
 #include "raytrace/cpu/cpu_tracer.h"
@@ -24,3 +25,6 @@ inline ProbeFrame probe_frame(const char* structure, const char* scene, const ch
   splat.starts_into(f.s, f.rays, f.start);
   return f;
 }
+
+// A ray's direction length: grid voxels per unit of its parameter t.
+inline float ray_length(const ssv::SsvRay& r) { return std::sqrt(r.dx * r.dx + r.dy * r.dy + r.dz * r.dz); }

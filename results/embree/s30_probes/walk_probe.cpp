@@ -20,14 +20,9 @@
 #include "raytrace/render/camera.h"
 #include "structures/structure_file.h"
 #include "results/embree/probe_best_of.h"
+#include "results/embree/probe_frame.h"
 
 using namespace ssv;
-
-namespace {
-
-float length(const SsvRay& r) { return std::sqrt(r.dx * r.dx + r.dy * r.dy + r.dz * r.dz); }
-
-}  // namespace
 
 int main(int argc, char** argv) {
   if (argc != 4) {
@@ -57,8 +52,8 @@ int main(int argc, char** argv) {
     ks[k].push_back(start[i]);
     iterations[k] += hits[i].iterations;
     if (k == 1) {
-      ideal.push_back(hits[i].t - 0.3f / length(rays[i]));
-      gap.push_back(double(hits[i].t - start[i]) * length(rays[i]));
+      ideal.push_back(hits[i].t - 0.3f / ray_length(rays[i]));
+      gap.push_back(double(hits[i].t - start[i]) * ray_length(rays[i]));
     }
   }
   for (int k = 0; k < 3; ++k) {

@@ -26,7 +26,6 @@ struct Count {
   static ssv_uint child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s, ssv_uint& t) { ++n_child; return SvdagFormat::child(b, l, n, s, t); }
   static void leaf(ssv_buf_t b, ssv_uint n, ssv_uint& lo, ssv_uint& hi) { ++n_leaf; note(99, n); SvdagFormat::leaf(b, n, lo, hi); }
 };
-float len(const SsvRay& r) { return std::sqrt(r.dx * r.dx + r.dy * r.dy + r.dz * r.dz); }
 }  // namespace
 int main(int argc, char** argv) {
   if (argc != 4) {
@@ -43,7 +42,7 @@ int main(int argc, char** argv) {
   const auto ref = trace_rays(f.s, f.rays, 1, f.start);
   std::vector<SsvRay> hr; std::vector<float> hs, hi;
   for (size_t i = 0; i < f.rays.size(); ++i)
-    if (!std::isinf(f.start[i]) && ref[i].hit) { hr.push_back(f.rays[i]); hs.push_back(f.start[i]); hi.push_back(ref[i].t - 0.3f / len(f.rays[i])); }
+    if (!std::isinf(f.start[i]) && ref[i].hit) { hr.push_back(f.rays[i]); hs.push_back(f.start[i]); hi.push_back(ref[i].t - 0.3f / ray_length(f.rays[i])); }
   for (int k = 0; k < 2; ++k) {
     std::unordered_set<uint64_t> seen; Count::seen = &seen;
     Count::n_has = Count::n_child = Count::n_leaf = 0;

@@ -11,38 +11,62 @@
 //
 // with LIBS the ssvdag target's link libraries (build/CMakeFiles/ssvdag.dir/link.txt).
 // 1280x720 primary rays, one thread, counts only (nothing timed).
-#include <cmath>
 #include <cstdio>
+#include <vector>
+
 #include "raytrace/cpu/cpu_tracer.h"
 #include "raytrace/cpu/traversal.h"
-#include "raytrace/render/camera.h"
-#include "structures/structure_file.h"
+#include "results/embree/probe_frame.h"
+
 using namespace ssv;
-static float length(const SsvRay& r) { return std::sqrt(r.dx * r.dx + r.dy * r.dy + r.dz * r.dz); }
-static void reset() { for (auto& x : rt::ssv_probe_hist) x = 0; for (auto& x : rt::ssv_probe_pops) x = 0; rt::ssv_probe_desc = 0; for (auto& x : rt::ssv_probe_sib) x = 0; }
-static void show(const char* what, const std::vector<SsvHit>& h, size_t n) {
-  uint64_t it = 0; for (auto& x : h) it += x.iterations;
-  std::printf("%s: %.2f iterations, %.2f descents a hit; empty cubes left by side:", what, double(it) / n, double(rt::ssv_probe_desc) / n);
-  for (int k = 0; k < 20; ++k) if (rt::ssv_probe_hist[k]) std::printf(" %d:%.2f", 1 << k, double(rt::ssv_probe_hist[k]) / n);
-  std::printf("; of them to a sibling:");
-  for (int k = 0; k < 20; ++k) if (rt::ssv_probe_sib[k]) std::printf(" %d:%.2f", 1 << k, double(rt::ssv_probe_sib[k]) / n);
-  std::printf("; pops by levels:");
-  for (int k = 0; k < 20; ++k) if (rt::ssv_probe_pops[k]) std::printf(" %d:%.2f", k, double(rt::ssv_probe_pops[k]) / n);
+
+namespace {
+
+void reset() {
+  for (auto* counts : {rt::ssv_probe_hist, rt::ssv_probe_pops, rt::ssv_probe_sib})
+    for (int k = 0; k < 32; ++k) counts[k] = 0;
+  rt::ssv_probe_desc = 0;
+}
+
+// A histogram per hit, its slot k named 1 << k (a side) or k (levels).
+void print_counts(const char* what, const uint64_t* counts, double n, bool sides) {
+  std::printf("%s", what);
+  for (int k = 0; k < 20; ++k)
+    if (counts[k]) std::printf(" %d:%.2f", sides ? 1 << k : k, double(counts[k]) / n);
+}
+
+void show(const char* what, const std::vector<SsvHit>& h) {
+  const double n = double(h.size());
+  uint64_t it = 0;
+  for (const SsvHit& x : h) it += x.iterations;
+  std::printf("%s: %.2f iterations, %.2f descents a hit;", what, double(it) / n, double(rt::ssv_probe_desc) / n);
+  print_counts(" empty cubes left by side:", rt::ssv_probe_hist, n, true);
+  print_counts("; of them to a sibling:", rt::ssv_probe_sib, n, true);
+  print_counts("; pops by levels:", rt::ssv_probe_pops, n, false);
   std::printf("\n");
 }
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  const Structure s = load_structure(argv[1]);
-  const View v = named_view(argv[2], argv[3]);
-  const int w = 1280, h = 720;
-  const auto rays = primary_rays(v, s.info().grid, w, h);
-  SplatPass splat(splat_camera(v, s.info().grid, w, h), 1);
-  splat.prepare(s, splat_boxes_of(s));
-  std::vector<float> start(rays.size());
-  splat.starts_into(s, rays, start);
-  const auto hits = trace_rays(s, rays, 1, start);
-  std::vector<SsvRay> hr; std::vector<float> hs, ideal;
-  for (size_t i = 0; i < rays.size(); ++i) if (hits[i].hit) { hr.push_back(rays[i]); hs.push_back(start[i]); ideal.push_back(hits[i].t - 0.3f / length(rays[i])); }
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: walk_anatomy STRUCTURE.ssv SCENE VIEW\n");
+    return 2;
+  }
+  const ProbeFrame f = probe_frame(argv[1], argv[2], argv[3]);
+  const auto hits = trace_rays(f.s, f.rays, 1, f.start);
+  std::vector<SsvRay> hr;
+  std::vector<float> hs, ideal;
+  for (size_t i = 0; i < f.rays.size(); ++i)
+    if (hits[i].hit) {
+      hr.push_back(f.rays[i]);
+      hs.push_back(f.start[i]);
+      ideal.push_back(hits[i].t - 0.3f / ray_length(f.rays[i]));
+    }
   std::printf("%s %s: %zu hits\n", argv[1], argv[3], hr.size());
-  reset(); auto a = trace_rays(s, hr, 1, hs); show("  from the splat's start", a, hr.size());
-  reset(); auto b = trace_rays(s, hr, 1, ideal); show("  from 0.3 voxel before", b, hr.size());
+  reset();
+  show("  from the splat's start", trace_rays(f.s, hr, 1, hs));
+  reset();
+  show("  from 0.3 voxel before", trace_rays(f.s, hr, 1, ideal));
+  return 0;
 }
