@@ -93,6 +93,7 @@ struct SplatScratch {
   const SplatBoxes* boxes = nullptr;  // the pass's, or none
   bool one_pixel_fill = false;         // the fill without its 4-wide path (tests compare the two)
   bool shallow = true;                 // nodes with shallow boxes splatted up to kSplatShallowPixels (splat.h)
+  bool thin = true;                    // nodes with boxes thin on an axis splatted up to kSplatThinPixels
   uint64_t visits = 0;                 // the nodes the last pass visited (projected)
   // The rays are the same at every call (SplatPass::set_fixed_rays): their copies above,
   // once made for rows [held_begin, held_end) of an image `held_width` wide, are kept.
@@ -119,6 +120,10 @@ class SplatPass {
   // kSplatPixels pixels are splatted (the same hits, other starts; for comparisons).
   void set_shallow_rule(bool on) {
     for (SplatScratch& b : bands_) b.shallow = on;
+  }
+  // Without the thin boxes' rule (splat.h, kSplatThinPixels), likewise.
+  void set_thin_rule(bool on) {
+    for (SplatScratch& b : bands_) b.thin = on;
   }
   // The nodes the last pass visited, all bands: what a visit's cost is counted against.
   uint64_t visits() const {

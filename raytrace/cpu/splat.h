@@ -55,10 +55,15 @@ namespace ssv::rt {
 // interiors, where 256 was faster (a wall's box is shallow: its children start its
 // pixels hardly later). So a node of at most kSplatShallowPixels pixels whose voxels' box
 // is at most kShallowVoxels deep along the camera's axis is splatted too (nodes with a
-// box in the table only: raytrace/README.md, "Stop 34").
+// box in the table only: raytrace/README.md, "Stop 34"). Stop 35 added boxes thin on an
+// axis (at most kThinVoxels): a wall-like patch at any angle to the view, whose rays meet its
+// voxels within a few voxels of the box's entry however deep the box is along the view;
+// such nodes are splatted up to kSplatThinPixels ("Stop 35").
 constexpr int kSplatPixels = 64;
 constexpr int kSplatShallowPixels = 512;
 constexpr double kShallowVoxels = 16;
+constexpr int kSplatThinPixels = 8192;
+constexpr int64_t kThinVoxels = 4;
 // Nodes at least this many levels above the bricks are filled with their voxels' box
 // (splat_boxes); the bricks with their non-empty 2^3 blocks' box.
 constexpr int kBoxLevelsAbove = 1;
@@ -419,7 +424,8 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     for (ssv_uint k = 0; k < 8; ++k) occ |= ((stored >> T::slot_of(state, k)) & 1u) << k;
     return occ;
   };
-  const int shallow_pixels = scratch.shallow ? kSplatShallowPixels : kSplatPixels;
+  // The largest node whose box is looked up for one of the two rules.
+  const int rule_pixels = std::max({kSplatPixels, scratch.shallow ? kSplatShallowPixels : 0, scratch.thin ? kSplatThinPixels : 0});
   uint64_t visits = 0;
   auto visit = [&](auto&& self, int d, ssv_uint node, ssv_uint state, uint32_t x, uint32_t y, uint32_t z) -> void {
     ++visits;
@@ -434,18 +440,22 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     const double half = 0.5 * side;
     const int pixels = (x1 - x0 + 1) * (y1 - y0 + 1);
     bool splat = d == finest || pixels <= kSplatPixels;
-    if ((splat || pixels <= shallow_pixels) && d <= finest - kBoxLevelsAbove && boxes != nullptr) {
+    if ((splat || pixels <= rule_pixels) && d <= finest - kBoxLevelsAbove && boxes != nullptr) {
       // The box of the node's voxels (splat_boxes), through the node's transform.
       if (const uint64_t* v = boxes->find(d, node)) {
         int64_t slo[3], shi[3], tlo[3], thi[3];
         unpack_box(*v, iside, slo, shi);
         transform_box<T>(state, iside, slo, shi, tlo, thi);
         double vlo[3], vhi[3], depth = 0;
+        int64_t thin = iside;
         for (int a = 0; a < 3; ++a) {
           vlo[a] = lo[a] + double(tlo[a]), vhi[a] = lo[a] + double(thi[a]);
           depth += std::abs(c.f[a]) * double(thi[a] - tlo[a]);  // the box's extent along the camera's axis
+          thin = std::min(thin, thi[a] - tlo[a]);
         }
-        if (splat || depth <= kShallowVoxels) return fill(vlo, vhi, x0, x1, y0, y1);
+        if (splat || (scratch.shallow && pixels <= kSplatShallowPixels && depth <= kShallowVoxels) ||
+            (scratch.thin && pixels <= kSplatThinPixels && thin <= kThinVoxels))
+          return fill(vlo, vhi, x0, x1, y0, y1);
       }
     }
     if (splat) {

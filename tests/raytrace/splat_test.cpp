@@ -339,11 +339,11 @@ Structure scene_structure(const char* scene, int levels, Format f) {
   return std::move(encode_all(x.r, x.in, sreq).at(0));
 }
 
-// A wall seen face on: its nodes' voxel boxes are one voxel deep along the view, so the
-// pass splats them whole up to kSplatShallowPixels pixels (splat.h) and visits fewer nodes
-// than with only the kSplatPixels bound; from either pass's starts every walk finds the
-// walk's hit from the grid entry.
-TEST(Splat, ShallowBoxesAreSplattedWhole) {
+// The wall z = 100 of a 2^8 grid seen from `eye`: a pass with the rule `on` of splat.h
+// visits fewer than half the nodes of one without it (`both_off`, if given, switched off in
+// both), and from either pass's starts every walk finds the walk's hit from the grid entry.
+void expect_wall_splatted_whole(const std::array<double, 3>& eye, void (SplatPass::*on)(bool),
+                                void (SplatPass::*both_off)(bool)) {
   const int levels = 8;
   const uint32_t n = 1u << levels;
   std::vector<uint64_t> codes;
@@ -354,7 +354,7 @@ TEST(Splat, ShallowBoxesAreSplattedWhole) {
   sreq.formats = {Format::kSvdag, Format::kSsvdag};
   const test::Reduced r = test::reduce_codes(codes, levels, sreq);
   View v;
-  v.eye = {0.5, 0.5, -0.8};
+  v.eye = eye;
   v.target = {0.5, 0.5, 0.5};
   const int width = 160, height = 120;
   for (const Structure& s : encode_all(r.r, r.in, sreq)) {
@@ -369,7 +369,8 @@ TEST(Splat, ShallowBoxesAreSplattedWhole) {
     SplatPass with(cam, 1), without(cam, 1);
     with.prepare(s, boxes);
     without.prepare(s, boxes);
-    without.set_shallow_rule(false);
+    (without.*on)(false);
+    if (both_off) (with.*both_off)(false), (without.*both_off)(false);
     std::vector<float> a(rays.size()), b(rays.size());
     with.starts_into(s, rays, a);
     without.starts_into(s, rays, b);
@@ -380,6 +381,20 @@ TEST(Splat, ShallowBoxesAreSplattedWhole) {
         ASSERT_NO_FATAL_FAILURE(expect_same_walk(cold[i], h[i], what + " pixel " + std::to_string(i)));
     }
   }
+}
+
+// Seen face on, the wall's nodes' voxel boxes are one voxel deep along the view: the
+// shallow rule splats them whole up to kSplatShallowPixels pixels (the thin rule, which
+// would splat them too, off in both passes).
+TEST(Splat, ShallowBoxesAreSplattedWhole) {
+  expect_wall_splatted_whole({0.5, 0.5, -0.8}, &SplatPass::set_shallow_rule, &SplatPass::set_thin_rule);
+}
+
+// Seen at a grazing angle, the wall's boxes are deep along the view (the shallow rule
+// leaves them) but one voxel thin on z: the thin rule splats them whole up to
+// kSplatThinPixels pixels (the shallow rule on in both passes).
+TEST(Splat, ThinBoxesAreSplattedWhole) {
+  expect_wall_splatted_whole({-0.2, 0.5, 0.05}, &SplatPass::set_thin_rule, nullptr);
 }
 
 // With fixed rays the pass copies what it reads of them at its first call only: its starts
