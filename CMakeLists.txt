@@ -16,7 +16,7 @@ endif()
 # Every function starts on a 64-byte line, so a change elsewhere in a translation unit no
 # longer moves the walk's loops within their cache lines: a splat change moved SSVDAG's
 # walk from 32 to 48 bytes past a line and its motorbike 2K^3 frames took 4-5 % longer with
-# the walk's code unchanged (raytrace/README.md, "Stop 32"), which A/B runs between builds
+# the walk's code unchanged (raytrace/profile_stops.md, "Stop 32"), which A/B runs between builds
 # would have charged to the change.
 add_compile_options(-falign-functions=64)
 

@@ -55,10 +55,10 @@ namespace ssv::rt {
 // interiors, where 256 was faster (a wall's box is shallow: its children start its
 // pixels hardly later). So a node of at most kSplatShallowPixels pixels whose voxels' box
 // is at most kShallowVoxels deep along the camera's axis is splatted too (nodes with a
-// box in the table only: raytrace/README.md, "Stop 34"). Stop 35 added boxes thin on an
-// axis (at most kThinVoxels): a wall-like patch at any angle to the view, whose rays meet its
-// voxels within a few voxels of the box's entry however deep the box is along the view;
-// such nodes are splatted up to kSplatThinPixels ("Stop 35").
+// box in the table only: raytrace/profile_stops2.md, "Stop 34"). Stop 35 added boxes thin on an
+// axis (at most kThinVoxels): a flat patch at any angle to the view, whose children's boxes
+// would start its pixels hardly later however deep its box is along the view; such nodes
+// are splatted up to kSplatThinPixels (raytrace/README.md, "Stop 35").
 constexpr int kSplatPixels = 64;
 constexpr int kSplatShallowPixels = 512;
 constexpr double kShallowVoxels = 16;

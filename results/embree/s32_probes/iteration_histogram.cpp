@@ -1,4 +1,4 @@
-// How a view's walked primary rays share the walk's iterations (raytrace/README.md, "Stop
+// How a view's walked primary rays share the walk's iterations (raytrace/profile_stops.md, "Stop
 // 32"): its 1280x720 rays walked from their splat starts (one thread), the rays with start
 // +inf left out, by iterations a ray. Not part of the build: compiled by hand as
 // results/embree/s30_probes/walk_probe.cpp says, e.g.

@@ -1,4 +1,4 @@
-// What hiding the walk's memory latency could save at most (raytrace/README.md, "Stop
+// What hiding the walk's memory latency could save at most (raytrace/profile_stops.md, "Stop
 // 32"). The view's 1280x720 primary rays (SVDAG), walked from their splat starts in image
 // order on one thread with the warm hand-over of trace_rays, plainly and with an oracle:
 // before each ray, a software prefetch of every node that the ray `ahead` places later

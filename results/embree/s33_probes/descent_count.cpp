@@ -1,5 +1,5 @@
 // Per hit, the walk's node reads by kind, from the splat's start and from 0.3 voxel before
-// the hit (the floor's ideal start; raytrace/README.md, "Stop 33"), on an SVDAG: the child
+// the hit (the floor's ideal start; raytrace/profile_stops.md, "Stop 33"), on an SVDAG: the child
 // tests, the descents and the bricks read, a format wrapper counting them, with the warm
 // hand-over of trace_rays; and the distinct nodes those walks read in the frame, with
 // their bytes (header and pointers). Counts only, nothing timed. Not part of the build:

@@ -1,4 +1,4 @@
-// Two versions of the splat pass in one process (raytrace/README.md, "Stop 33"): an older
+// Two versions of the splat pass in one process (raytrace/profile_stops.md, "Stop 33"): an older
 // splat.h, renamed into namespace ssv::rt::v0, against the tree's, on one view's 1280x720
 // primary rays and one thread; each its least time over the rounds, the two timed in turn
 // round after round (this machine's speed drifts within minutes, and separate processes

@@ -1,5 +1,5 @@
 // What a hit's walk does from the splat's start and from 0.3 voxel before its voxel
-// (raytrace/README.md, "Stop 34"): iterations, descents, the empty cubes it leaves by
+// (raytrace/profile_stops2.md, "Stop 34"): iterations, descents, the empty cubes it leaves by
 // side (its exit steps; the brick walk's voxel steps are counted only in the iterations),
 // how many of those steps stay in the parent node (to a sibling), and its pops by the
 // levels they climb. Not part of the build: it needs the counters of
