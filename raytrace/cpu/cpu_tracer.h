@@ -116,8 +116,9 @@ class SplatPass {
   void set_one_pixel_fill(bool on) {
     for (SplatScratch& b : bands_) b.one_pixel_fill = on;
   }
-  // Without the shallow boxes' rule (splat.h, kSplatShallowPixels): only nodes of at most
-  // kSplatPixels pixels are splatted (the same hits, other starts; for comparisons).
+  // Without the shallow boxes' rule (splat.h, kSplatShallowPixels): a node of more than
+  // kSplatPixels pixels is splatted only by the thin boxes' rule (the same hits, other
+  // starts; for comparisons).
   void set_shallow_rule(bool on) {
     for (SplatScratch& b : bands_) b.shallow = on;
   }

@@ -390,8 +390,8 @@ TEST(Splat, ShallowBoxesAreSplattedWhole) {
   expect_wall_splatted_whole({0.5, 0.5, -0.8}, &SplatPass::set_shallow_rule, &SplatPass::set_thin_rule);
 }
 
-// Seen at a grazing angle, the wall's boxes are deep along the view (the shallow rule
-// leaves them) but one voxel thin on z: the thin rule splats them whole up to
+// Seen at a grazing angle, the boxes of the wall's larger nodes are deep along the view
+// (the shallow rule leaves them) but one voxel thin on z: the thin rule splats them whole up to
 // kSplatThinPixels pixels (the shallow rule on in both passes).
 TEST(Splat, ThinBoxesAreSplattedWhole) {
   expect_wall_splatted_whole({-0.2, 0.5, 0.05}, &SplatPass::set_thin_rule, nullptr);
