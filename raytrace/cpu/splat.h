@@ -424,8 +424,6 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     for (ssv_uint k = 0; k < 8; ++k) occ |= ((stored >> T::slot_of(state, k)) & 1u) << k;
     return occ;
   };
-  // The largest node whose box is looked up for one of the two rules.
-  const int rule_pixels = std::max({kSplatPixels, scratch.shallow ? kSplatShallowPixels : 0, scratch.thin ? kSplatThinPixels : 0});
   uint64_t visits = 0;
   auto visit = [&](auto&& self, int d, ssv_uint node, ssv_uint state, uint32_t x, uint32_t y, uint32_t z) -> void {
     ++visits;
@@ -440,7 +438,10 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     const double half = 0.5 * side;
     const int pixels = (x1 - x0 + 1) * (y1 - y0 + 1);
     bool splat = d == finest || pixels <= kSplatPixels;
-    if ((splat || pixels <= rule_pixels) && d <= finest - kBoxLevelsAbove && boxes != nullptr) {
+    // Small enough for the shallow or the thin boxes' rule, if its box passes it.
+    const bool shallow_size = scratch.shallow && pixels <= kSplatShallowPixels;
+    const bool thin_size = scratch.thin && pixels <= kSplatThinPixels;
+    if ((splat || shallow_size || thin_size) && d <= finest - kBoxLevelsAbove && boxes != nullptr) {
       // The box of the node's voxels (splat_boxes), through the node's transform.
       if (const uint64_t* v = boxes->find(d, node)) {
         int64_t slo[3], shi[3], tlo[3], thi[3];
@@ -453,8 +454,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
           depth += std::abs(c.f[a]) * double(thi[a] - tlo[a]);  // the box's extent along the camera's axis
           thin = std::min(thin, thi[a] - tlo[a]);
         }
-        if (splat || (scratch.shallow && pixels <= kSplatShallowPixels && depth <= kShallowVoxels) ||
-            (scratch.thin && pixels <= kSplatThinPixels && thin <= kThinVoxels))
+        if (splat || (shallow_size && depth <= kShallowVoxels) || (thin_size && thin <= kThinVoxels))
           return fill(vlo, vhi, x0, x1, y0, y1);
       }
     }

@@ -9,7 +9,7 @@
 #include <vector>
 #include <numeric>
 #include <algorithm>
-int main(int argc, char** argv) {
+int main() {
   for (size_t mb : {1, 4, 16, 64, 256}) {
     size_t n = mb * 1024 * 1024 / 64;
     std::vector<uint32_t> perm(n); std::iota(perm.begin(), perm.end(), 0);
