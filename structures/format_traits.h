@@ -17,25 +17,34 @@ namespace ssv {
 // The traits of the layout whose functions are named prefix_root, prefix_child, ...; a
 // structure in its own folder declares its traits with it in its register file. Always
 // inlined (SSV_FUNC): the tracer calls them at every descent.
-#define SSV_FORMAT_TRAITS(Name, prefix)                                                                         \
-  struct Name {                                                                                                 \
-    static SSV_FUNC ssv_uint root(ssv_buf_t b) { return prefix##_root(b); }                                     \
-    static SSV_FUNC ssv_uint root_tag(ssv_buf_t b) { return prefix##_root_tag(b); }                             \
-    static SSV_FUNC ssv_uint child_mask(ssv_buf_t b, ssv_uint l, ssv_uint n) {                                  \
-      return prefix##_child_mask(b, l, n);                                                                      \
-    }                                                                                                           \
-    static SSV_FUNC ssv_uint has_child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s) {                       \
-      return prefix##_has_child(b, l, n, s);                                                                    \
-    }                                                                                                           \
-    static SSV_FUNC ssv_uint child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s, ssv_uint& t) {               \
-      return prefix##_child(b, l, n, s, t);                                                                     \
-    }                                                                                                           \
-    static SSV_FUNC void leaf(ssv_buf_t b, ssv_uint n, ssv_uint& lo, ssv_uint& hi) { prefix##_leaf(b, n, lo, hi); } \
+#define SSV_FORMAT_TRAITS_BODY(prefix)                                                                          \
+  static SSV_FUNC ssv_uint root(ssv_buf_t b) { return prefix##_root(b); }                                       \
+  static SSV_FUNC ssv_uint root_tag(ssv_buf_t b) { return prefix##_root_tag(b); }                               \
+  static SSV_FUNC ssv_uint child_mask(ssv_buf_t b, ssv_uint l, ssv_uint n) { return prefix##_child_mask(b, l, n); } \
+  static SSV_FUNC ssv_uint has_child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s) {                         \
+    return prefix##_has_child(b, l, n, s);                                                                      \
+  }                                                                                                             \
+  static SSV_FUNC ssv_uint child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s, ssv_uint& t) {                 \
+    return prefix##_child(b, l, n, s, t);                                                                       \
+  }                                                                                                             \
+  static SSV_FUNC void leaf(ssv_buf_t b, ssv_uint n, ssv_uint& lo, ssv_uint& hi) { prefix##_leaf(b, n, lo, hi); }
+#define SSV_FORMAT_TRAITS(Name, prefix) \
+  struct Name {                         \
+    SSV_FORMAT_TRAITS_BODY(prefix)      \
   };
-SSV_FORMAT_TRAITS(SvdagFormat, svdag)
-SSV_FORMAT_TRAITS(UssvdagFormat, ussvdag)
-SSV_FORMAT_TRAITS(EsvdagFormat, esvdag)
-SSV_FORMAT_TRAITS(SsvdagFormat, ssvdag)
+// The same, for a layout that also gives a gathered brick one 2^3 grid at a time
+// (prefix_leaf_blocks, prefix_leaf_block): the C++ walk then reads only the grids its ray
+// enters (raytrace/shaders/traverse.h, FMT_LEAF_BLOCKS).
+#define SSV_FORMAT_TRAITS_BLOCKS(Name, prefix)                                                                               \
+  struct Name {                                                                                                              \
+    SSV_FORMAT_TRAITS_BODY(prefix)                                                                                           \
+    static SSV_FUNC ssv_uint leaf_blocks(ssv_buf_t b, ssv_uint n) { return prefix##_leaf_blocks(b, n); }                     \
+    static SSV_FUNC ssv_uint leaf_block(ssv_buf_t b, ssv_uint n, ssv_uint k) { return prefix##_leaf_block(b, n, k); }        \
+  };
+SSV_FORMAT_TRAITS_BLOCKS(SvdagFormat, svdag)
+SSV_FORMAT_TRAITS_BLOCKS(UssvdagFormat, ussvdag)
+SSV_FORMAT_TRAITS_BLOCKS(EsvdagFormat, esvdag)
+SSV_FORMAT_TRAITS_BLOCKS(SsvdagFormat, ssvdag)
 
 // The state of a walk is the composed transform of its path. By default the tags are the
 // 8 reflections (state ^ tag; stored slot a ^ state). A format with a richer group gives

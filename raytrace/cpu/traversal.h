@@ -33,6 +33,21 @@ struct Traversal {
   static int min(int a, int b) { return std::min(a, b); }
   static int findMSB(uint32_t x) { return x == 0 ? -1 : 31 - __builtin_clz(x); }
   static bool isinf(float x) { return std::isinf(x); }
+  // A format whose gathered bricks come one 2^3 grid at a time (SSV_FORMAT_TRAITS_BLOCKS):
+  // the walk reads only the grids its ray enters.
+  static constexpr bool kLeafBlocks = requires(ssv_buf_t b, ssv_uint n) { F::leaf_blocks(b, n); F::leaf_block(b, n, n); };
+  static ssv_uint leaf_blocks(ssv_buf_t b, ssv_uint n) {
+    if constexpr (kLeafBlocks)
+      return F::leaf_blocks(b, n);
+    else
+      return 0u;
+  }
+  static ssv_uint leaf_block(ssv_buf_t b, ssv_uint n, ssv_uint k) {
+    if constexpr (kLeafBlocks)
+      return F::leaf_block(b, n, k);
+    else
+      return 0u;
+  }
 #define SSV_TFUNC static
 #define SSV_PRECISE
 #define SSV_INF std::numeric_limits<float>::infinity()
@@ -45,8 +60,14 @@ struct Traversal {
 #define FMT_COMPOSE(state, tag) compose(state, tag)
 #define FMT_SLOT(state, a) slot_of(state, a)
 #define SSV_BRICK_WALK 1
+#define FMT_LEAF_BLOCKS(b, n) leaf_blocks(b, n)
+#define FMT_LEAF_BLOCK(b, n, k) leaf_block(b, n, k)
+#define FMT_HAS_LEAF_BLOCKS kLeafBlocks
 #include "raytrace/shaders/traverse.h"
 #undef SSV_BRICK_WALK
+#undef FMT_LEAF_BLOCKS
+#undef FMT_LEAF_BLOCK
+#undef FMT_HAS_LEAF_BLOCKS
 #undef SSV_TFUNC
 #undef SSV_PRECISE
 #undef SSV_INF

@@ -35,6 +35,20 @@
 #ifndef SSV_BRICK_WALK
 #define SSV_BRICK_WALK 0
 #endif
+/* FMT_LEAF_BLOCKS(buf, node), FMT_LEAF_BLOCK(buf, node, k), FMT_HAS_LEAF_BLOCKS (the C++
+   tracer binds them for the layouts that give them): a brick that FMT_LEAF would gather
+   from its 2^3 grids (a pointer and a word each) is read one grid at a time instead, when
+   the ray first enters it: FMT_LEAF_BLOCKS gives the stored slots of its present grids (0:
+   a brick stored whole, read by FMT_LEAF), FMT_LEAF_BLOCK grid k as FMT_LEAF places it in
+   byte k. A ray crosses a few of a brick's grids, so most are never read; the brick's bits
+   are the same wherever the walk looks, so every hit, time, face and loop count is the
+   gathering walk's. GLSL keeps the gather: on llvmpipe the two took the same time
+   (raytrace/README.md, "Stop 36"). */
+#ifndef FMT_HAS_LEAF_BLOCKS
+#define FMT_HAS_LEAF_BLOCKS false
+#define FMT_LEAF_BLOCKS(buf, node) 0u
+#define FMT_LEAF_BLOCK(buf, node, k) 0u
+#endif
 #ifndef FMT_COMPOSE
 #define FMT_COMPOSE(state, tag) ((state) ^ (tag))
 #endif
@@ -178,6 +192,7 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
   uint leaf_node = 0xFFFFFFFFu;
   uint leaf_lo = 0u;
   uint leaf_hi = 0u;
+  uint leaf_want = 0u;
   if (w.mirror == mirror) {
     depth = w.depth;
     h.x = w.x;
@@ -186,6 +201,7 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
     leaf_node = w.leaf_node;
     leaf_lo = w.leaf_lo;
     leaf_hi = w.leaf_hi;
+    leaf_want = w.leaf_want;
   }
   uint bound = 64u + 4u * (levels + 1u) * 3u * uint(n);
   /* The axes that cross planes at all (finite inv): only their cells move. */
@@ -225,7 +241,13 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
       }
       if (depth == leaf) {
         if (w.node[depth] != leaf_node) {
-          FMT_LEAF(buf, w.node[depth], leaf_lo, leaf_hi);
+          leaf_want = FMT_LEAF_BLOCKS(buf, w.node[depth]);
+          if (leaf_want != 0u) {
+            leaf_lo = 0u;
+            leaf_hi = 0u;
+          } else {
+            FMT_LEAF(buf, w.node[depth], leaf_lo, leaf_hi);
+          }
           leaf_node = w.node[depth];
         }
         uint lo = leaf_lo;
@@ -241,6 +263,17 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
           uint v = uint(cell[0] & 1) | (uint(cell[1] & 1) << 1u) | (uint(cell[2] & 1) << 2u) |
                    (uint((cell[0] >> 1) & 1) << 3u) | (uint((cell[1] >> 1) & 1) << 4u) | (uint((cell[2] >> 1) & 1) << 5u);
           uint k = FMT_SLOT(st, v >> 3u);
+          if (FMT_HAS_LEAF_BLOCKS && ((leaf_want >> k) & 1u) != 0u) {
+            /* The ray's first entry into present grid k of this brick. */
+            uint g = FMT_LEAF_BLOCK(buf, leaf_node, k);
+            if (k < 4u)
+              lo = lo | (g << (8u * k));
+            else
+              hi = hi | (g << (8u * (k - 4u)));
+            leaf_want = leaf_want & ~(1u << k);
+            leaf_lo = lo;
+            leaf_hi = hi;
+          }
           uint sv = (k << 3u) | FMT_SLOT(st, v & 7u);
           bool set = (((sv < 32u ? lo : hi) >> (sv & 31u)) & 1u) != 0u;
           if (set && late && h.iterations == 1u) {
@@ -381,6 +414,7 @@ SSV_TFUNC SsvHit ssv_walk(SSV_BUF buf, uint levels, SsvRay ray, float tstart, SS
   w.leaf_node = leaf_node;
   w.leaf_lo = leaf_lo;
   w.leaf_hi = leaf_hi;
+  w.leaf_want = leaf_want;
   if (h.hit != 0u) {
     if ((mirror & 1u) != 0u) h.x = uint(n - 1) - h.x;
     if ((mirror & 2u) != 0u) h.y = uint(n - 1) - h.y;
@@ -402,6 +436,7 @@ SSV_TFUNC SsvWalk ssv_walk_cold() {
   w.leaf_node = 0xFFFFFFFFu;
   w.leaf_lo = 0u;
   w.leaf_hi = 0u;
+  w.leaf_want = 0u;
   return w;
 }
 

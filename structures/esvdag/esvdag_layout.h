@@ -21,5 +21,7 @@ SSV_FUNC ssv_uint esvdag_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_u
 SSV_FUNC void esvdag_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SSV_OUT(ssv_uint) hi) {
   ssvdag_leaf(buf, node, lo, hi);
 }
+SSV_FUNC ssv_uint esvdag_leaf_blocks(SSV_BUF buf, ssv_uint node) { return ssvdag_leaf_blocks(buf, node); }
+SSV_FUNC ssv_uint esvdag_leaf_block(SSV_BUF buf, ssv_uint node, ssv_uint k) { return ssvdag_leaf_block(buf, node, k); }
 
 #endif

@@ -26,7 +26,8 @@
    4^3 leaf (level L-2): a brick, 64 bits (half-words 0-1: voxels 0-31, 2-3: 32-63).
    2^3 leaf (level L-1): one half-word, bits 0-7 the voxel mask (bit i = x | y << 1 | z << 2),
    bits 8-15 zero. The traversal reads a level L-2 node as one 4^3 brick either way
-   (ssvdag_leaf gathers the eight grids of an inner node when the leaves are 2^3). */
+   (ssvdag_leaf gathers the eight grids of an inner node when the leaves are 2^3, or the
+   C++ walk fetches only the grids its ray enters: ssvdag_leaf_blocks, ssvdag_leaf_block). */
 #ifndef SSV_SSVDAG_LAYOUT_H
 #define SSV_SSVDAG_LAYOUT_H
 #include "structures/common/layout_shim.h"
@@ -126,6 +127,20 @@ SSV_FUNC void ssvdag_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SSV_
   }
   lo = w0;
   hi = w1;
+}
+
+/* The brick of ssvdag_leaf one 2^3 grid at a time (traverse.h, FMT_LEAF_BLOCKS): the
+   stored slots of the present grids with 2^3 leaves (0 with 4^3 bricks: read whole), and
+   present grid k, as ssvdag_leaf places it in byte k. */
+SSV_FUNC ssv_uint ssvdag_leaf_blocks(SSV_BUF buf, ssv_uint node) {
+  return ssvdag_leaf2(buf) != 0u ? ssvdag_header_mask(ssv_read16(buf, node)) : 0u;
+}
+SSV_FUNC ssv_uint ssvdag_leaf_block(SSV_BUF buf, ssv_uint node, ssv_uint k) {
+  ssv_uint h = ssv_read16(buf, node);
+  ssv_uint tag;
+  ssv_uint offset = ssvdag_pointer_at(buf, node + 1u + ssvdag_pointer_halves_before(h, k), (h >> (2u * k)) & 3u, tag);
+  ssv_uint start = ssvdag_level_start(buf, ssvdag_level_count(buf) - 1u);
+  return ssv_reflect8(ssv_read16(buf, start + offset) & 0xFFu, tag);
 }
 
 #endif

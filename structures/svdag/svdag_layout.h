@@ -23,7 +23,9 @@
      | 0                    | voxel mask |   bit i = voxel x | y << 1 | z << 2
      +----------------------+------------+
    Either way the traversal reads a level L-2 node as one 4^3 brick (svdag_leaf gathers
-   the eight grids of an inner node when the leaves are 2^3). The root node is at word 2. */
+   the eight grids of an inner node when the leaves are 2^3, or the C++ walk fetches only
+   the grids its ray enters: svdag_leaf_blocks, svdag_leaf_block). The root node is at
+   word 2. */
 #ifndef SSV_SVDAG_LAYOUT_H
 #define SSV_SVDAG_LAYOUT_H
 #include "structures/common/layout_shim.h"
@@ -85,6 +87,19 @@ SSV_FUNC void svdag_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SSV_O
   }
   lo = w0;
   hi = w1;
+}
+
+/* The brick of svdag_leaf one 2^3 grid at a time, for a walk that reads only the grids
+   its ray enters (traverse.h, FMT_LEAF_BLOCKS): the stored slots of the present grids
+   with 2^3 leaves (0 with 4^3 bricks: read whole), and present grid k, as svdag_leaf
+   places it in byte k. */
+SSV_FUNC ssv_uint svdag_leaf_blocks(SSV_BUF buf, ssv_uint node) {
+  return svdag_leaf2(buf) != 0u ? ssv_read32(buf, node) & 0xFFu : 0u;
+}
+SSV_FUNC ssv_uint svdag_leaf_block(SSV_BUF buf, ssv_uint node, ssv_uint k) {
+  ssv_uint header = ssv_read32(buf, node);
+  ssv_uint grid = ssv_read32(buf, ssv_read32(buf, svdag_pointer_word(header, node, k))) & 0xFFu;
+  return ssv_reflect8(grid, (header >> (8u + 3u * k)) & 7u);
 }
 
 #endif

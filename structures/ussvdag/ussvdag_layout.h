@@ -29,5 +29,7 @@ SSV_FUNC ssv_uint ussvdag_child(SSV_BUF buf, ssv_uint level, ssv_uint node, ssv_
 SSV_FUNC void ussvdag_leaf(SSV_BUF buf, ssv_uint node, SSV_OUT(ssv_uint) lo, SSV_OUT(ssv_uint) hi) {
   svdag_leaf(buf, node, lo, hi);
 }
+SSV_FUNC ssv_uint ussvdag_leaf_blocks(SSV_BUF buf, ssv_uint node) { return svdag_leaf_blocks(buf, node); }
+SSV_FUNC ssv_uint ussvdag_leaf_block(SSV_BUF buf, ssv_uint node, ssv_uint k) { return svdag_leaf_block(buf, node, k); }
 
 #endif

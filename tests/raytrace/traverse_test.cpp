@@ -4,11 +4,14 @@
 // for every format, including degenerate directions, grazing rays and far origins.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <unordered_set>
 
 #include "raytrace/cpu/cpu_tracer.h"
+#include "raytrace/cpu/traversal.h"
+#include "structures/format_traits.h"
 #include "tests/test_build.h"
 #include "tests/test_grids.h"
 #include "tests/test_formats.h"
@@ -262,6 +265,105 @@ TEST(Traverse, HandedOverStackGivesTheColdWalk) {
         }
       }
       EXPECT_GT(deep, 100) << "L" << levels << ": too few walks of more than two steps";
+    }
+}
+
+// F's interface with its bricks only gathered (no grid-at-a-time reads), counting the
+// present 2^3 grids it reads.
+template <class F>
+struct Gathered {
+  static inline uint64_t grids = 0;
+  static ssv_uint root(ssv_buf_t b) { return F::root(b); }
+  static ssv_uint root_tag(ssv_buf_t b) { return F::root_tag(b); }
+  static ssv_uint child_mask(ssv_buf_t b, ssv_uint l, ssv_uint n) { return F::child_mask(b, l, n); }
+  static ssv_uint has_child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s) { return F::has_child(b, l, n, s); }
+  static ssv_uint child(ssv_buf_t b, ssv_uint l, ssv_uint n, ssv_uint s, ssv_uint& t) { return F::child(b, l, n, s, t); }
+  static void leaf(ssv_buf_t b, ssv_uint n, ssv_uint& lo, ssv_uint& hi) {
+    F::leaf(b, n, lo, hi);
+    grids += uint64_t(std::popcount(F::leaf_blocks(b, n)));
+  }
+};
+// F itself, counting its whole-brick and its grid reads.
+template <class F>
+struct ByGrid : F {
+  static inline uint64_t bricks = 0, grids = 0;
+  static void leaf(ssv_buf_t b, ssv_uint n, ssv_uint& lo, ssv_uint& hi) {
+    ++bricks;
+    F::leaf(b, n, lo, hi);
+  }
+  static ssv_uint leaf_block(ssv_buf_t b, ssv_uint n, ssv_uint k) {
+    ++grids;
+    return F::leaf_block(b, n, k);
+  }
+};
+
+// Both walks over `rays` in one chain each (the hand-over carries a brick partly read),
+// from the grid entry and from `starts`: every field of every hit the same.
+template <class F>
+void expect_grid_reads_give_the_gather(const Structure& s, const std::vector<SsvRay>& rays, const std::vector<float>& starts) {
+  static_assert(rt::Traversal<ByGrid<F>>::kLeafBlocks && !rt::Traversal<Gathered<F>>::kLeafBlocks);
+  const ssv_buf_t b{s.words().data()};
+  const uint32_t levels = uint32_t(s.info().levels);
+  const bool leaf2 = s.info().leaf == LeafSize::k2;
+  Gathered<F>::grids = ByGrid<F>::bricks = ByGrid<F>::grids = 0;
+  for (bool late : {false, true}) {
+    SsvWalk wg = rt::Traversal<Gathered<F>>::ssv_walk_cold(), wb = rt::Traversal<ByGrid<F>>::ssv_walk_cold();
+    for (size_t i = 0; i < rays.size(); ++i) {
+      const float t0 = late ? starts[i] : 0.0f;
+      const SsvHit g = rt::Traversal<Gathered<F>>::ssv_walk(b, levels, rays[i], t0, wg);
+      const SsvHit h = rt::Traversal<ByGrid<F>>::ssv_walk(b, levels, rays[i], t0, wb);
+      ASSERT_EQ(h.hit, g.hit) << format_name(s.info().format) << " leaf " << leaf_side(s.info().leaf) << " ray " << i;
+      ASSERT_EQ(h.iterations, g.iterations) << format_name(s.info().format) << " ray " << i;
+      ASSERT_EQ(h.bound_reached, 0u);
+      ASSERT_EQ(h.x, g.x);
+      ASSERT_EQ(h.y, g.y);
+      ASSERT_EQ(h.z, g.z);
+      ASSERT_EQ(h.t, g.t);
+      ASSERT_EQ(h.axis, g.axis);
+    }
+  }
+  if (leaf2) {
+    // Every brick read a grid at a time, and fewer grids read than the gather reads.
+    EXPECT_EQ(ByGrid<F>::bricks, 0u) << format_name(s.info().format);
+    EXPECT_GT(ByGrid<F>::grids, 0u) << format_name(s.info().format);
+    EXPECT_LT(ByGrid<F>::grids, Gathered<F>::grids) << format_name(s.info().format);
+  } else {
+    EXPECT_GT(ByGrid<F>::bricks, 0u) << format_name(s.info().format);
+    EXPECT_EQ(ByGrid<F>::grids, 0u) << format_name(s.info().format);
+  }
+}
+
+// The C++ walk reads a gathered brick's 2^3 grids only as its ray enters them
+// (traverse.h, FMT_LEAF_BLOCKS): the same hits, times, faces and loop counts as the walk
+// that gathers every brick, for random rays and a coherent fan, cold and late starts.
+TEST(Traverse, BricksReadByGridGiveTheGatheringWalk) {
+  for (GridKind k : {GridKind::kSphereShell, GridKind::kRepeatedMirrored, GridKind::kRandomDense})
+    for (int levels : {3, 6, 8}) {
+      const auto codes = test::make_grid(k, levels, 9 + levels);
+      std::vector<SsvRay> rays = stress_rays(levels, codes, 77 + levels, 600);
+      const float n = float(1 << levels);
+      for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x)
+          rays.push_back(ray_of(-0.3f * n, 0.37f * n, 1.6f * n, 1.0f + 0.8f * (x / 32.0f), 0.4f * (y / 32.0f - 0.5f), -1.0f));
+      std::unordered_set<uint64_t> vox(codes.begin(), codes.end());
+      std::vector<float> starts;
+      for (size_t i = 0; i < rays.size(); ++i) {
+        const SsvHit r = reference(vox, levels, rays[i]);
+        starts.push_back(r.hit ? r.t * (i % 2 ? 0.75f : 0.999f) : 0.0f);
+      }
+      int checked = 0;
+      for (const Structure& s :
+           traced_structures(codes, levels, {Format::kSvdag, Format::kUssvdag, Format::kSsvdag, Format::kEsvdag})) {
+        switch (s.info().format) {
+          case Format::kSvdag: expect_grid_reads_give_the_gather<SvdagFormat>(s, rays, starts); break;
+          case Format::kUssvdag: expect_grid_reads_give_the_gather<UssvdagFormat>(s, rays, starts); break;
+          case Format::kSsvdag: expect_grid_reads_give_the_gather<SsvdagFormat>(s, rays, starts); break;
+          case Format::kEsvdag: expect_grid_reads_give_the_gather<EsvdagFormat>(s, rays, starts); break;
+          default: FAIL() << format_name(s.info().format);
+        }
+        ++checked;
+      }
+      EXPECT_EQ(checked, 8);
     }
 }
 
