@@ -58,7 +58,7 @@ namespace ssv::rt {
 // box in the table only: raytrace/profile_stops2.md, "Stop 34"). Stop 35 added boxes thin on an
 // axis (at most kThinVoxels): a flat patch at any angle to the view, whose children's boxes
 // would start its pixels hardly later however deep its box is along the view; such nodes
-// are splatted up to kSplatThinPixels (raytrace/README.md, "Stop 35").
+// are splatted up to kSplatThinPixels (raytrace/profile_stops2.md, "Stop 35").
 constexpr int kSplatPixels = 64;
 constexpr int kSplatShallowPixels = 512;
 constexpr double kShallowVoxels = 16;

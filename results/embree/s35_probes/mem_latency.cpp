@@ -1,4 +1,4 @@
-// Stop 35: this machine's load latency by working-set size (raytrace/README.md, "Stop 35"): a
+// Stop 35: this machine's load latency by working-set size (raytrace/profile_stops2.md, "Stop 35"): a
 // random cyclic chase of 64-byte lines over 1-256 MiB, one chain, then eight independent
 // chains at once. Built and run by hand: g++ -O2 mem_latency.cpp -o mem_latency && ./mem_latency
 // (what it printed is in mem_latency.txt).
