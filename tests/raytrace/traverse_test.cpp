@@ -223,6 +223,18 @@ TEST(Traverse, MatchesFlatDdaAtDeepLevels) {
   }
 }
 
+// Rays for walks handed from one to the next: 600 stress rays (any previous stack, mirror
+// changes, misses, inside starts), then a coherent 32x32 fan from one eye, where
+// neighbouring walks share most of their path.
+std::vector<SsvRay> chained_rays(int levels, const std::vector<uint64_t>& codes, uint64_t seed) {
+  std::vector<SsvRay> rays = stress_rays(levels, codes, seed, 600);
+  const float n = float(1 << levels);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x)
+      rays.push_back(ray_of(-0.3f * n, 0.37f * n, 1.6f * n, 1.0f + 0.8f * (x / 32.0f), 0.4f * (y / 32.0f - 0.5f), -1.0f));
+  return rays;
+}
+
 // The C++ tracer hands each walk the stack the previous ray's walk left (SsvWalk): every
 // field of every hit, iterations included, must be the cold walk's, for random rays (any
 // previous stack, mirror changes, misses, inside starts), late starts, and a coherent fan
@@ -231,11 +243,7 @@ TEST(Traverse, HandedOverStackGivesTheColdWalk) {
   for (GridKind k : {GridKind::kSphereShell, GridKind::kRepeatedMirrored, GridKind::kRandomSparse})
     for (int levels : {3, 6, 8}) {
       const auto codes = test::make_grid(k, levels, 5 + levels);
-      std::vector<SsvRay> rays = stress_rays(levels, codes, 31 + levels, 600);
-      const float n = float(1 << levels);
-      for (int y = 0; y < 32; ++y)
-        for (int x = 0; x < 32; ++x)
-          rays.push_back(ray_of(-0.3f * n, 0.37f * n, 1.6f * n, 1.0f + 0.8f * (x / 32.0f), 0.4f * (y / 32.0f - 0.5f), -1.0f));
+      const std::vector<SsvRay> rays = chained_rays(levels, codes, 31 + levels);
       std::unordered_set<uint64_t> vox(codes.begin(), codes.end());
       std::vector<float> starts;
       for (size_t i = 0; i < rays.size(); ++i) {
@@ -340,11 +348,7 @@ TEST(Traverse, BricksReadByGridGiveTheGatheringWalk) {
   for (GridKind k : {GridKind::kSphereShell, GridKind::kRepeatedMirrored, GridKind::kRandomDense})
     for (int levels : {3, 6, 8}) {
       const auto codes = test::make_grid(k, levels, 9 + levels);
-      std::vector<SsvRay> rays = stress_rays(levels, codes, 77 + levels, 600);
-      const float n = float(1 << levels);
-      for (int y = 0; y < 32; ++y)
-        for (int x = 0; x < 32; ++x)
-          rays.push_back(ray_of(-0.3f * n, 0.37f * n, 1.6f * n, 1.0f + 0.8f * (x / 32.0f), 0.4f * (y / 32.0f - 0.5f), -1.0f));
+      const std::vector<SsvRay> rays = chained_rays(levels, codes, 77 + levels);
       std::unordered_set<uint64_t> vox(codes.begin(), codes.end());
       std::vector<float> starts;
       for (size_t i = 0; i < rays.size(); ++i) {
