@@ -88,21 +88,26 @@ std::vector<float> beam_starts(const BeamGrid& g, std::span<const SsvRay> tile_r
 SplatPass::SplatPass(const SplatCamera& c, int threads)
     : cam_(c), bands_(size_t(std::clamp(threads, 1, std::max(1, c.height)))) {}
 
-const uint64_t* SplatBoxes::find(int depth, uint32_t node) const {
+const SplatBoxes::Slot* SplatBoxes::find_slot(int depth, uint32_t node) const {
   const uint64_t k = key(depth, node);
   if (!bucket.empty()) {
     const size_t b = node >> shift;
     if (b + 1 >= bucket.size()) return nullptr;
     for (uint32_t i = bucket[b]; i < bucket[b + 1]; ++i)
-      if (slots[i].key == k) return &slots[i].box;
+      if (slots[i].key == k) return &slots[i];
     return nullptr;
   }
   if (slots.empty()) return nullptr;
   const uint64_t mask = slots.size() - 1;
   for (uint64_t i = (k * 0x9E3779B97F4A7C15ull) >> 20 & mask;; i = (i + 1) & mask) {
-    if (slots[i].key == k) return &slots[i].box;
+    if (slots[i].key == k) return &slots[i];
     if (slots[i].key == 0) return nullptr;
   }
+}
+
+const uint64_t* SplatBoxes::find(int depth, uint32_t node) const {
+  const Slot* e = find_slot(depth, node);
+  return e ? &e->box : nullptr;
 }
 
 void SplatBoxes::reserve(size_t n) {
@@ -110,7 +115,7 @@ void SplatBoxes::reserve(size_t n) {
   slots.assign(std::max<size_t>(1024, std::bit_ceil(2 * n + 2)), Slot{});
 }
 
-void SplatBoxes::insert(int depth, uint32_t node, uint64_t box) {
+void SplatBoxes::insert(int depth, uint32_t node, uint64_t box, uint64_t slab) {
   if (!bucket.empty()) throw UsageError("splat boxes: an insert after finish()");
   if (2 * (count + 1) > slots.size()) {  // at most half full
     SplatBoxes bigger;
@@ -123,7 +128,7 @@ void SplatBoxes::insert(int depth, uint32_t node, uint64_t box) {
   uint64_t i = (k * 0x9E3779B97F4A7C15ull) >> 20 & mask;
   while (slots[i].key != 0 && slots[i].key != k) i = (i + 1) & mask;
   if (slots[i].key == 0) ++count;
-  slots[i] = Slot{k, box};
+  slots[i] = Slot{k, box, slab};
 }
 
 void SplatBoxes::finish() {

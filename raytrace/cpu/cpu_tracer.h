@@ -68,6 +68,7 @@ struct SplatBoxes {
   struct Slot {
     uint64_t key = 0;  // 0: empty
     uint64_t box = 0;
+    uint64_t slab = 0;  // splat_slab.h's packed slab (0: none)
   };
   std::vector<Slot> slots;  // open addressing while built; then grouped by node >> shift
   std::vector<uint32_t> bucket;  // once finished: slots[bucket[b], bucket[b + 1]) have node >> shift == b
@@ -75,8 +76,9 @@ struct SplatBoxes {
   size_t count = 0;
   // The packed box of the node, or nullptr.
   const uint64_t* find(int depth, uint32_t node) const;
+  const Slot* find_slot(int depth, uint32_t node) const;  // its box and slab, or nullptr
   void reserve(size_t n);  // room for n entries without growing
-  void insert(int depth, uint32_t node, uint64_t box);  // before finish() only
+  void insert(int depth, uint32_t node, uint64_t box, uint64_t slab = 0);  // before finish() only
   void finish();
   static uint64_t key(int depth, uint32_t node) { return ((uint64_t(depth) << 32) | node) + 1; }
 };
@@ -87,13 +89,15 @@ std::shared_ptr<const SplatBoxes> splat_boxes_of(const Structure& s);
 struct SplatScratch {
   // first: each pixel's least entry; ix, iy, iz, half_step: copies of the band's rays'
   // reciprocals and start slacks (half a voxel step on the major axis).
-  std::vector<float> first, ix, iy, iz, half_step;
+  std::vector<float> first, ix, iy, iz, dx, dy, dz, half_step;
+  float d_max = 0;  // the band's largest |direction component| (the slab's guard, splat.h)
   std::vector<uint8_t> closed;
   std::vector<int> open;
   const SplatBoxes* boxes = nullptr;  // the pass's, or none
   bool one_pixel_fill = false;         // the fill without its 4-wide path (tests compare the two)
   bool shallow = true;                 // nodes with shallow boxes splatted up to kSplatShallowPixels (splat.h)
   bool thin = true;                    // nodes with boxes thin on an axis splatted up to kSplatThinPixels
+  bool slabs = true;                   // each boxed node's entry taken into its box and its slab (splat_slab.h)
   uint64_t visits = 0;                 // the nodes the last pass visited (projected)
   // The rays are the same at every call (SplatPass::set_fixed_rays): their copies above,
   // once made for rows [held_begin, held_end) of an image `held_width` wide, are kept.
@@ -125,6 +129,11 @@ class SplatPass {
   // Without the thin boxes' rule (splat.h, kSplatThinPixels), likewise.
   void set_thin_rule(bool on) {
     for (SplatScratch& b : bands_) b.thin = on;
+  }
+  // Without the nodes' slabs (splat_slab.h): a boxed node's pixels enter its box alone,
+  // likewise.
+  void set_slab_rule(bool on) {
+    for (SplatScratch& b : bands_) b.slabs = on;
   }
   // The nodes the last pass visited, all bands: what a visit's cost is counted against.
   uint64_t visits() const {

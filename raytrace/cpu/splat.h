@@ -31,6 +31,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <span>
@@ -40,6 +41,7 @@
 #endif
 
 #include "raytrace/cpu/cpu_tracer.h"
+#include "raytrace/cpu/splat_slab.h"
 #include "raytrace/cpu/traversal.h"
 
 namespace ssv::rt {
@@ -131,46 +133,200 @@ SplatBoxes splat_boxes(const Structure& s) {
   for (int d = 0; d <= finest - kBoxLevelsAbove && size_t(d) < s.info().nodes_per_level.size(); ++d)
     kept_nodes += size_t(s.info().nodes_per_level[size_t(d)]);
   out.reserve(kept_nodes);
-  // Box of the node at depth d in its stored frame.
-  auto box = [&](auto&& self, int d, ssv_uint node, int64_t lo[3], int64_t hi[3]) -> void {
-    const int64_t side = int64_t(1) << (levels - d);
-    if (d == finest) {
-      ssv_uint wlo, whi;
-      F::leaf(b, node, wlo, whi);
-      for (int a = 0; a < 3; ++a) lo[a] = 4, hi[a] = 0;
-      for (ssv_uint v = 0; v < 64; ++v) {
-        if ((((v < 32u ? wlo : whi) >> (v & 31u)) & 1u) == 0u) continue;
-        const int64_t c[3] = {int64_t((v & 1) | ((v >> 3) & 1) << 1), int64_t(((v >> 1) & 1) | ((v >> 4) & 1) << 1),
-                              int64_t(((v >> 2) & 1) | ((v >> 5) & 1) << 1)};
-        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a] + 1);
+  // A brick's voxel coordinates (stored frame) from its bit index.
+  auto voxel = [](ssv_uint v, int c[3]) {
+    c[0] = int((v & 1) | ((v >> 3) & 1) << 1), c[1] = int(((v >> 1) & 1) | ((v >> 4) & 1) << 1);
+    c[2] = int(((v >> 2) & 1) | ((v >> 5) & 1) << 1);
+  };
+  // What the build reads of a brick, once per stored brick (the DAG shares them): its box,
+  // the moments of its voxels' centres (exact in float: 64 voxels of coordinates below 4),
+  // and the voxels that may maximise a linear function over it: a voxel between two others
+  // on an axis never does better than both.
+  struct Brick {
+    int lo[3], hi[3];
+    float count, sum[3], sq[3][3];
+    uint32_t first, points;  // its candidates, brick_points[first, first + points)
+  };
+  std::vector<Brick> bricks;
+  std::vector<uint8_t> brick_points;
+  SplatBoxes brick_index;  // (finest, node) -> index in bricks
+  if (finest > 0 && size_t(finest) < s.info().nodes_per_level.size())
+    brick_index.reserve(size_t(s.info().nodes_per_level[size_t(finest)]));
+  // The index of its record (a reference would not survive the records' growth).
+  auto brick = [&](ssv_uint node) -> int64_t {
+    if (const uint64_t* v = brick_index.find(finest, node)) return int64_t(*v);
+    ssv_uint wlo, whi;
+    F::leaf(b, node, wlo, whi);
+    const uint64_t bits = uint64_t(wlo) | uint64_t(whi) << 32;
+    Brick k{{4, 4, 4}, {0, 0, 0}, 0, {0, 0, 0}, {}, uint32_t(brick_points.size()), 0};
+    auto has = [&](int x, int y, int z) {
+      if (x < 0 || y < 0 || z < 0 || x > 3 || y > 3 || z > 3) return false;
+      const int v = (x & 1) | (y & 1) << 1 | (z & 1) << 2 | (x >> 1) << 3 | (y >> 1) << 4 | (z >> 1) << 5;
+      return (bits >> v & 1u) != 0;
+    };
+    for (uint64_t w = bits; w != 0; w &= w - 1) {
+      const ssv_uint v = ssv_uint(std::countr_zero(w));
+      int c[3];
+      voxel(v, c);
+      k.count += 1;
+      for (int a = 0; a < 3; ++a) {
+        k.lo[a] = std::min(k.lo[a], c[a]), k.hi[a] = std::max(k.hi[a], c[a] + 1);
+        k.sum[a] += float(c[a]) + 0.5f;
+        for (int q = 0; q < 3; ++q) k.sq[a][q] += (float(c[a]) + 0.5f) * (float(c[q]) + 0.5f);
       }
+      const bool inner = (has(c[0] - 1, c[1], c[2]) && has(c[0] + 1, c[1], c[2])) ||
+                         (has(c[0], c[1] - 1, c[2]) && has(c[0], c[1] + 1, c[2])) ||
+                         (has(c[0], c[1], c[2] - 1) && has(c[0], c[1], c[2] + 1));
+      if (!inner) brick_points.push_back(uint8_t(c[0] | c[1] << 2 | c[2] << 4)), ++k.points;
+    }
+    brick_index.insert(finest, node, bricks.size());
+    bricks.push_back(k);
+    return int64_t(bricks.size() - 1);
+  };
+  struct Child {
+    AxisMap m;
+    int64_t off[3], lo[3], hi[3];  // its slot's corner in the parent; its box in its stored frame
+    NodeSlab slab;                 // its slab in its stored frame (a brick: none)
+    int64_t brick;                 // a brick's record, or -1
+  };
+  // max of v.x over a child's voxels (v and x in the parent's frame): a brick's exactly, a
+  // higher child's over its box cut by its slab.
+  auto child_support = [&](const Child& k, int64_t half, const double v[3]) {
+    double vs[3];
+    double h = direction_to_stored(k.m, half, v, vs);
+    for (int a = 0; a < 3; ++a) h += v[a] * double(k.off[a]);
+    if (k.brick < 0) return h + region_support(vs, k.lo, k.hi, k.slab);
+    const Brick& r = bricks[size_t(k.brick)];
+    double best = -1e300;
+    const double lift = std::max(vs[0], 0.0) + std::max(vs[1], 0.0) + std::max(vs[2], 0.0);  // the voxel's best corner
+    for (uint32_t i = 0; i < r.points; ++i) {
+      const uint8_t c = brick_points[r.first + i];
+      best = std::max(best, vs[0] * double(c & 3) + vs[1] * double(c >> 2 & 3) + vs[2] * double(c >> 4 & 3));
+    }
+    return h + best + lift;
+  };
+  // Box and slab of the node at depth d in its stored frame (a brick: no slab).
+  auto box = [&](auto&& self, int d, ssv_uint node, int64_t lo[3], int64_t hi[3], NodeSlab& slab) -> void {
+    const int64_t side = int64_t(1) << (levels - d);
+    slab = NodeSlab{};
+    if (d == finest) {
+      const Brick& k = bricks[size_t(brick(node))];
+      for (int a = 0; a < 3; ++a) lo[a] = k.lo[a], hi[a] = k.hi[a];
       return;
     }
     const bool kept = d <= finest - kBoxLevelsAbove;  // only these are stored (and looked up)
-    if (const uint64_t* v = kept ? out.find(d, node) : nullptr) return unpack_box(*v, side, lo, hi);
+    if (const SplatBoxes::Slot* v = kept ? out.find_slot(d, node) : nullptr) {
+      unpack_box(v->box, side, lo, hi);
+      slab = unpack_slab(v->slab, side);
+      return;
+    }
     for (int a = 0; a < 3; ++a) lo[a] = side, hi[a] = 0;
     const int64_t half = side / 2;
+    const bool bricks_below = d + 1 == finest;
+    Child kids[8];
+    int nk = 0;
     for (ssv_uint slot = 0; slot < 8; ++slot) {
       if (!F::has_child(b, ssv_uint(d), node, slot)) continue;
       ssv_uint tag;
       const ssv_uint child = F::child(b, ssv_uint(d), node, slot, tag);
-      int64_t clo[3], chi[3], tlo[3], thi[3];
-      self(self, d + 1, child, clo, chi);
-      transform_box<T>(T::compose(0, tag), half, clo, chi, tlo, thi);
+      Child& k = kids[nk++];
+      self(self, d + 1, child, k.lo, k.hi, k.slab);
+      const ssv_uint cs = T::compose(0, tag);
+      k.m = axis_map<T>(cs);
+      k.brick = bricks_below ? brick(child) : -1;
+      int64_t tlo[3], thi[3];
+      transform_box<T>(cs, half, k.lo, k.hi, tlo, thi);
       for (int a = 0; a < 3; ++a) {
-        const int64_t off = ((slot >> a) & 1u) * half;
-        lo[a] = std::min(lo[a], off + tlo[a]), hi[a] = std::max(hi[a], off + thi[a]);
+        k.off[a] = ((slot >> a) & 1u) * half;
+        lo[a] = std::min(lo[a], k.off[a] + tlo[a]), hi[a] = std::max(hi[a], k.off[a] + thi[a]);
       }
     }
-    const uint64_t packed = pack_box(lo, hi, side);
-    if (kept) out.insert(d, node, packed);
+    {
+      // The slab's normal: above the bricks, the least-variance direction of the voxels'
+      // centres; higher, the children's normals summed with one orientation, each weighted
+      // by its node's area.
+      double nv[3] = {0, 0, 0};
+      if (bricks_below) {
+        // The moments moved to the parent's frame: x[a] = off[a] + (mirror ? 4 - xs : xs), xs
+        // the brick's coordinate on its stored axis.
+        double cnt = 0, sum[3] = {0, 0, 0}, sq[3][3] = {};
+        for (int i = 0; i < nk; ++i) {
+          const Brick& k = bricks[size_t(kids[i].brick)];
+          double sg[3], sh[3], ks[3];  // x[a] = sh[a] + sg[a] xs[axis[a]]
+          for (int a = 0; a < 3; ++a) {
+            sg[a] = kids[i].m.mirror[a] ? -1.0 : 1.0;
+            sh[a] = double(kids[i].off[a]) + (kids[i].m.mirror[a] ? 4.0 : 0.0);
+            ks[a] = double(k.sum[kids[i].m.axis[a]]);
+          }
+          cnt += k.count;
+          for (int a = 0; a < 3; ++a) {
+            sum[a] += sh[a] * k.count + sg[a] * ks[a];
+            for (int q = a; q < 3; ++q)
+              sq[a][q] += sg[a] * sg[q] * double(k.sq[kids[i].m.axis[a]][kids[i].m.axis[q]]) + sh[a] * sg[q] * ks[q] +
+                          sh[q] * sg[a] * ks[a] + sh[a] * sh[q] * k.count;
+          }
+        }
+        if (cnt >= 3) {
+          double cov[3][3];
+          for (int a = 0; a < 3; ++a)
+            for (int q = a; q < 3; ++q) cov[a][q] = cov[q][a] = sq[a][q] / cnt - (sum[a] / cnt) * (sum[q] / cnt);
+          least_eigenvector(cov, nv);
+        }
+      } else {
+        for (int i = 0; i < nk; ++i) {
+          const NodeSlab ks = transform_slab(kids[i].m, half, kids[i].slab);
+          if (ks.none()) continue;
+          const double len = std::sqrt(double(ks.n[0]) * ks.n[0] + double(ks.n[1]) * ks.n[1] + double(ks.n[2]) * ks.n[2]);
+          double ext = 1;
+          for (int a = 0; a < 3; ++a) ext *= double(std::max<int64_t>(1, kids[i].hi[a] - kids[i].lo[a]));
+          const double w = std::cbrt(ext * ext) / len;
+          const double sgn = nv[0] * ks.n[0] + nv[1] * ks.n[1] + nv[2] * ks.n[2] < 0 ? -w : w;
+          for (int a = 0; a < 3; ++a) nv[a] += sgn * ks.n[a];
+        }
+      }
+      quantize_normal(nv, slab.n);
+      if (!slab.none()) {
+        double up[3], down[3];
+        for (int a = 0; a < 3; ++a) up[a] = slab.n[a], down[a] = -slab.n[a];
+        double top = -1e300, bottom = -1e300;
+        for (int i = 0; i < nk; ++i) {
+          top = std::max(top, child_support(kids[i], half, up));
+          bottom = std::max(bottom, child_support(kids[i], half, down));
+        }
+        // The exact supports are fractions with denominators of at most 127 (the n[a] the
+        // duality divides by), so one within 1e-6 of an integer is that integer while the
+        // products' rounding stays far below that (below 2^20); else rounded outwards past it.
+        auto up_to_integer = [](double h) {
+          const double k = std::round(h);
+          return std::abs(h) < double(1 << 20) && std::abs(h - k) <= 1e-6 ? int64_t(k) : int64_t(std::ceil(h + 1e-9 * (1 + std::abs(h))));
+        };
+        slab.hi = up_to_integer(top);
+        slab.lo = -up_to_integer(bottom);
+        // No thinner than the box across it: no slab.
+        const double across = box_support(up, lo, hi) + box_support(down, lo, hi);
+        if (double(slab.hi - slab.lo) >= across) slab = NodeSlab{};
+      }
+    }
+    const uint64_t packed = pack_box(lo, hi, side), packed_slab = pack_slab(slab, side);
+    if (kept) out.insert(d, node, packed, packed_slab);
     unpack_box(packed, side, lo, hi);  // the stored box, rounded outwards
+    slab = unpack_slab(packed_slab, side);
   };
   int64_t lo[3], hi[3];
-  if (finest > 0) box(box, 0, F::root(b), lo, hi);
+  NodeSlab root_slab;
+  if (finest > 0) box(box, 0, F::root(b), lo, hi, root_slab);
   out.finish();
   return out;
 }
+
+// A node's slab as the fill uses it (on: it has one): n the normal, a_lo and a_hi the
+// planes n.x = lo and hi, enlarged as the box, less n.o; a ray whose |n.d| is below `guard`
+// ignores it (its entry time would carry too much rounding).
+struct FillSlab {
+  bool on = false;
+  float n[3] = {0, 0, 0};
+  float a_lo = 0, a_hi = 0, guard = 0;
+};
 
 #if defined(__SSE2__)
 // The splat's fill of pixels x0..x1 of one row, four at a time: the one-pixel fill's
@@ -180,9 +336,9 @@ SplatBoxes splat_boxes(const Structure& s) {
 // (Splat.FourWideFillGivesTheOnePixelFillsStarts). Groups with a ray that does not move
 // on an axis go to `one`, and the row's last group masks the lanes past x1.
 template <class One, class Close>
-inline void fill_4wide(const float elo[3], const float ehi[3], const float slo[3], const float shi[3], size_t row, int x0,
-                      int x1, int y, float* fst, const uint8_t* cls, const float* vx, const float* vy, const float* vz,
-                      One&& one, Close&& close) {
+inline void fill_4wide(const float elo[3], const float ehi[3], const float slo[3], const float shi[3], const FillSlab& sl,
+                      size_t row, int x0, int x1, int y, float* fst, const uint8_t* cls, const float* vx, const float* vy,
+                      const float* vz, const float* const dir[3], One&& one, Close&& close) {
   const __m128 inf = _mm_set1_ps(std::numeric_limits<float>::infinity());
   const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
   const float* const v[3] = {vx, vy, vz};
@@ -214,6 +370,16 @@ inline void fill_4wide(const float elo[3], const float ehi[3], const float slo[3
       const __m128 u1 = _mm_mul_ps(_mm_set1_ps(slo[a]), inv[a]), u2 = _mm_mul_ps(_mm_set1_ps(shi[a]), inv[a]);
       sn = _mm_max_ps(_mm_min_ps(u2, u1), sn);
       sf = _mm_min_ps(_mm_max_ps(u2, u1), sf);
+    }
+    if (sl.on) {
+      const __m128 nd = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(sl.n[0]), _mm_loadu_ps(dir[0] + p)),
+                                              _mm_mul_ps(_mm_set1_ps(sl.n[1]), _mm_loadu_ps(dir[1] + p))),
+                                   _mm_mul_ps(_mm_set1_ps(sl.n[2]), _mm_loadu_ps(dir[2] + p)));
+      const __m128 guard = _mm_cmpge_ps(_mm_and_ps(nd, abs_mask), _mm_set1_ps(sl.guard));
+      const __m128 r = _mm_div_ps(_mm_set1_ps(1.0f), nd);
+      const __m128 t1 = _mm_mul_ps(_mm_set1_ps(sl.a_lo), r), t2 = _mm_mul_ps(_mm_set1_ps(sl.a_hi), r);
+      tn = _mm_or_ps(_mm_and_ps(guard, _mm_max_ps(_mm_min_ps(t2, t1), tn)), _mm_andnot_ps(guard, tn));
+      tf = _mm_or_ps(_mm_and_ps(guard, _mm_min_ps(_mm_max_ps(t2, t1), tf)), _mm_andnot_ps(guard, tf));
     }
     const int enter = _mm_movemask_ps(_mm_cmple_ps(tn, tf)) & open4;
     if (enter == 0) continue;
@@ -247,6 +413,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
   // as much as the pass).
   std::vector<float>& first = scratch.first;
   std::vector<float>&ix = scratch.ix, &iy = scratch.iy, &iz = scratch.iz, &half_step = scratch.half_step;
+  std::vector<float>&dx = scratch.dx, &dy = scratch.dy, &dz = scratch.dz;
   first.assign(np + kFillPad, kOpen);
   // The band's copies of the rays' reciprocals, which the fill reads pixel after pixel, and
   // each ray's start slack: half a voxel step on its major axis (the last pass below).
@@ -255,11 +422,15 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
   if (!scratch.fixed_rays || scratch.held_begin != y_begin || scratch.held_end != y_end || scratch.held_width != W) {
     scratch.held_end = scratch.held_begin;  // none held while the copies are made (an exception may stop them)
     ix.resize(np + kFillPad), iy.resize(np + kFillPad), iz.resize(np + kFillPad), half_step.resize(np);
-    for (size_t i = np; i < np + kFillPad; ++i) ix[i] = iy[i] = iz[i] = 0.0f;
+    dx.resize(np + kFillPad), dy.resize(np + kFillPad), dz.resize(np + kFillPad);
+    for (size_t i = np; i < np + kFillPad; ++i) ix[i] = iy[i] = iz[i] = dx[i] = dy[i] = dz[i] = 0.0f;
+    scratch.d_max = 0;
     for (size_t i = 0; i < np; ++i) {
       const SsvRay& r = rays[p0 + i];
       if (r.ox != rays[0].ox || r.oy != rays[0].oy || r.oz != rays[0].oz) throw UsageError("splat: the rays must leave one eye");
       ix[i] = r.ix, iy[i] = r.iy, iz[i] = r.iz;
+      dx[i] = r.dx, dy[i] = r.dy, dz[i] = r.dz;
+      scratch.d_max = std::max({scratch.d_max, std::abs(r.dx), std::abs(r.dy), std::abs(r.dz)});
       half_step[i] = 0.5f * std::min({std::abs(r.ix), std::abs(r.iy), std::abs(r.iz)});
     }
     scratch.held_begin = y_begin, scratch.held_end = y_end, scratch.held_width = W;
@@ -357,11 +528,27 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     return true;
   };
   const bool wide = !scratch.one_pixel_fill;
-  auto fill = [&](const double lo[3], const double hi[3], int x0, int x1, int y0, int y1) {
+  const float d_max = scratch.d_max;
+  // slab: the node's in the walk's frame and world coordinates, or nullptr.
+  auto fill = [&](const double lo[3], const double hi[3], const NodeSlab* slab, int x0, int x1, int y0, int y1) {
     float elo[3], ehi[3], slo[3], shi[3];  // the enlarged and shrunk planes, less the origin
     for (int a = 0; a < 3; ++a) {
       elo[a] = float(lo[a] - 0.25) - o[a], ehi[a] = float(hi[a] + 0.25) - o[a];
       slo[a] = float(lo[a] + 0.25) - o[a], shi[a] = float(hi[a] - 0.25) - o[a];
+    }
+    FillSlab sl;
+    if (slab != nullptr && !slab->none()) {
+      // Enlarged by a quarter voxel (the box's margin: its support along n is |n|_1 / 4),
+      // and by 2^-14 of the distance, far more than the rounding of n.d (at most 3 u |n|_1
+      // max|d|, so a relative 96 u where |n.d| passes the guard), of its reciprocal and of
+      // the product.
+      const double l1 = double(slab->l1());
+      const double no = double(slab->n[0]) * o[0] + double(slab->n[1]) * o[1] + double(slab->n[2]) * o[2];
+      const double alo = double(slab->lo) - 0.25 * l1 - no, ahi = double(slab->hi) + 0.25 * l1 - no;
+      sl.on = true;
+      for (int a = 0; a < 3; ++a) sl.n[a] = float(slab->n[a]);
+      sl.a_lo = float(alo - std::ldexp(std::abs(alo), -14)), sl.a_hi = float(ahi + std::ldexp(std::abs(ahi), -14));
+      sl.guard = float(std::ldexp(l1 * double(d_max), -5));
     }
     // The buffers through local pointers: a store to closed_px (bytes) may alias any
     // memory, so the vectors' own pointers, read through the closure, would be loaded again
@@ -370,6 +557,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     uint8_t* const cls = closed_px.data();
     int* const opn = open.data();
     const float *const vx = ix.data(), *const vy = iy.data(), *const vz = iz.data();
+    const float* const dir[3] = {dx.data(), dy.data(), dz.data()};
     const int yb = y_begin, w = W, tx_n = tiles_x;
     auto close = [&](size_t p, int x, int y) {
       cls[p] = 1;
@@ -393,6 +581,15 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
         sn = std::max(sn, std::min(u1, u2));
         sf = std::min(sf, std::max(u1, u2));
       }
+      if (sl.on) {
+        const float nd = (sl.n[0] * dir[0][p] + sl.n[1] * dir[1][p]) + sl.n[2] * dir[2][p];
+        if (std::abs(nd) >= sl.guard) {
+          const float r = 1.0f / nd;
+          const float t1 = sl.a_lo * r, t2 = sl.a_hi * r;
+          tn = std::max(tn, std::min(t1, t2));
+          tf = std::min(tf, std::max(t1, t2));
+        }
+      }
       if (miss || !(tn <= tf)) return;
       fst[p] = std::min(fst[p], tn);
       if (inside && sn < sf) close(p, x, y);
@@ -401,7 +598,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
       const size_t row = size_t(y - yb) * w;
 #if defined(__SSE2__)
       if (wide) {
-        fill_4wide(elo, ehi, slo, shi, row, x0, x1, y, fst, cls, vx, vy, vz, one, close);
+        fill_4wide(elo, ehi, slo, shi, sl, row, x0, x1, y, fst, cls, vx, vy, vz, dir, one, close);
         continue;
       }
 #endif
@@ -443,9 +640,9 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     const bool thin_size = scratch.thin && pixels <= kSplatThinPixels;
     if ((splat || shallow_size || thin_size) && d <= finest - kBoxLevelsAbove && boxes != nullptr) {
       // The box of the node's voxels (splat_boxes), through the node's transform.
-      if (const uint64_t* v = boxes->find(d, node)) {
+      if (const SplatBoxes::Slot* v = boxes->find_slot(d, node)) {
         int64_t slo[3], shi[3], tlo[3], thi[3];
-        unpack_box(*v, iside, slo, shi);
+        unpack_box(v->box, iside, slo, shi);
         transform_box<T>(state, iside, slo, shi, tlo, thi);
         double vlo[3], vhi[3], depth = 0;
         int64_t thin = iside;
@@ -454,8 +651,11 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
           depth += std::abs(c.f[a]) * double(thi[a] - tlo[a]);  // the box's extent along the camera's axis
           thin = std::min(thin, thi[a] - tlo[a]);
         }
-        if (splat || (shallow_size && depth <= kShallowVoxels) || (thin_size && thin <= kThinVoxels))
-          return fill(vlo, vhi, x0, x1, y0, y1);
+        if (splat || (shallow_size && depth <= kShallowVoxels) || (thin_size && thin <= kThinVoxels)) {
+          if (!scratch.slabs) return fill(vlo, vhi, nullptr, x0, x1, y0, y1);
+          const NodeSlab sw = slab_in_walk_frame<T>(v->slab, state, iside, x, y, z);
+          return fill(vlo, vhi, &sw, x0, x1, y0, y1);
+        }
       }
     }
     if (splat) {
@@ -467,7 +667,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
         vlo[a] = (occ & low) != 0u ? lo[a] : lo[a] + half;
         vhi[a] = (occ & ~low) != 0u ? hi[a] : hi[a] - half;
       }
-      return fill(vlo, vhi, x0, x1, y0, y1);
+      return fill(vlo, vhi, nullptr, x0, x1, y0, y1);
     }
     const ssv_uint near = (e[0] >= lo[0] + half ? 1u : 0u) | (e[1] >= lo[1] + half ? 2u : 0u) | (e[2] >= lo[2] + half ? 4u : 0u);
     for_each_child<F>(b, d, node, state, near, [&](ssv_uint a, ssv_uint child, ssv_uint cs) {
