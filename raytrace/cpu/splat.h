@@ -12,7 +12,7 @@
 // primary ray instead of 8.9). A node at least kBoxLevelsAbove levels above the bricks fills
 // the box of its voxels instead (splat_boxes, built once per structure before the frames),
 // which holds and lies inside the same: 4.6 iterations there, 5.7 instead of 12.2 at 64K^3. A
-// pixel whose ray enters the node's region and passes its box shrunk by a quarter voxel
+// pixel whose ray passes the node's region shrunk by a quarter voxel (box and slab)
 // is closed: no later node can give it an earlier start, so a node whose pixels are all
 // closed is skipped with its subtree.
 //
@@ -20,10 +20,11 @@
 // side of the node's centre on each axis). A ray from the eye crosses each mid-plane at
 // most once, from the eye's side to the other, so the set of far sides it is on only
 // grows along it: a ray that meets two nodes meets them in the visit order. A closed
-// pixel's ray really passes the interior of its closing box, inside node N (the shrunk box
+// pixel's ray really passes the interior of its closing region, inside node N (the shrinking
 // absorbs the rounding of the float plane times, below 2^-6 voxel at 2^17 voxels), so it
 // meets N before any node visited after N: a hit in such a node comes after the entry the
-// pixel keeps (at most its entry into N's region). A hit in a node visited before N lies in
+// pixel keeps (at most its entry into N's region, which comes before the ray is in the
+// shrunk region, inside N). A hit in a node visited before N lies in
 // a splatted region (a box, cut by a slab that holds every voxel of its node) whose
 // enlarged region the ray enters no later than the hit, and until it closes a pixel keeps
 // the least entry over every region it touches. A pixel no box touched hits nothing (start +inf: the walk
@@ -85,13 +86,15 @@ constexpr uint64_t byte_run(int first, int count) {
 }
 static_assert(byte_run(0, 8) == ~uint64_t(0) && byte_run(7, 1) != 0 && byte_run(2, 3) != byte_run(3, 3));
 
-// A node's slab as the fill uses it (on: it has one): n the normal, a_lo and a_hi the
-// planes n.x = lo and hi, enlarged as the box, less n.o; a ray whose |n.d| is below `guard`
-// ignores it (its entry time would carry too much rounding).
+// A node's slab as the fill uses it (on: it has one): n the normal; a_lo and a_hi the
+// planes n.x = lo and hi for the entry time, enlarged by a sixteenth of a voxel, x_lo and
+// x_hi for the exit (whether the ray enters at all), by a quarter as the box, s_lo and s_hi
+// shrunk by a quarter for the closing test; each less n.o. A ray whose |n.d| is below
+// `guard` ignores the slab (its times would carry too much rounding).
 struct FillSlab {
   bool on = false;
   float n[3] = {0, 0, 0};
-  float a_lo = 0, a_hi = 0, guard = 0;
+  float a_lo = 0, a_hi = 0, x_lo = 0, x_hi = 0, s_lo = 0, s_hi = 0, guard = 0;
 };
 
 #if defined(__SSE2__)
@@ -144,8 +147,12 @@ inline void fill_4wide(const float elo[3], const float ehi[3], const float slo[3
       const __m128 guard = _mm_cmpge_ps(_mm_and_ps(nd, abs_mask), _mm_set1_ps(sl.guard));
       const __m128 r = _mm_div_ps(_mm_set1_ps(1.0f), nd);
       const __m128 t1 = _mm_mul_ps(_mm_set1_ps(sl.a_lo), r), t2 = _mm_mul_ps(_mm_set1_ps(sl.a_hi), r);
+      const __m128 x1 = _mm_mul_ps(_mm_set1_ps(sl.x_lo), r), x2 = _mm_mul_ps(_mm_set1_ps(sl.x_hi), r);
+      const __m128 u1 = _mm_mul_ps(_mm_set1_ps(sl.s_lo), r), u2 = _mm_mul_ps(_mm_set1_ps(sl.s_hi), r);
       tn = _mm_or_ps(_mm_and_ps(guard, _mm_max_ps(_mm_min_ps(t2, t1), tn)), _mm_andnot_ps(guard, tn));
-      tf = _mm_or_ps(_mm_and_ps(guard, _mm_min_ps(_mm_max_ps(t2, t1), tf)), _mm_andnot_ps(guard, tf));
+      tf = _mm_or_ps(_mm_and_ps(guard, _mm_min_ps(_mm_max_ps(x2, x1), tf)), _mm_andnot_ps(guard, tf));
+      sn = _mm_or_ps(_mm_and_ps(guard, _mm_max_ps(_mm_min_ps(u2, u1), sn)), _mm_andnot_ps(guard, sn));
+      sf = _mm_or_ps(_mm_and_ps(guard, _mm_min_ps(_mm_max_ps(u2, u1), sf)), _mm_andnot_ps(guard, sf));
     }
     const int enter = _mm_movemask_ps(_mm_cmple_ps(tn, tf)) & open4;
     if (enter == 0) continue;
@@ -304,16 +311,23 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     }
     FillSlab sl;
     if (slab != nullptr && !slab->none()) {
-      // Enlarged by a quarter voxel (the box's margin: its support along n is |n|_1 / 4),
-      // and by 2^-14 of the distance, far more than the rounding of n.d (at most 3 u |n|_1
-      // max|d|, so a relative 96 u where |n.d| passes the guard), of its reciprocal and of
-      // the product.
+      // Moved out (in: the shrunk planes) by a margin in voxels (|n|_1 m is a cube of side
+      // 2m's support along n) and by 2^-14 of the distance, far more than the rounding of
+      // n.d (at most 3 u |n|_1 max|d|, so a relative 96 u where |n.d| passes the guard), of
+      // its reciprocal and of the product. The entry needs no more: a voxel of the node lies
+      // in the slab, so no ray enters it before it enters the slab, and the start's half
+      // voxel (below) takes the walk's own rounding as for the box (a quarter there cost the
+      // bunny 2K^3 0.3 iterations a hit; raytrace/profile_stops2.md, "Stop 37").
       const double l1 = double(slab->l1());
       const double no = double(slab->n[0]) * o[0] + double(slab->n[1]) * o[1] + double(slab->n[2]) * o[2];
-      const double alo = double(slab->lo) - 0.25 * l1 - no, ahi = double(slab->hi) + 0.25 * l1 - no;
+      auto out = [&](double a, double m) { return float(a - m * l1 - std::ldexp(std::abs(a - m * l1), -14)); };
+      auto in = [&](double a, double m) { return float(a + m * l1 + std::ldexp(std::abs(a + m * l1), -14)); };
+      const double lo_o = double(slab->lo) - no, hi_o = -(double(slab->hi) - no);  // hi as -(-hi) below
       sl.on = true;
       for (int a = 0; a < 3; ++a) sl.n[a] = float(slab->n[a]);
-      sl.a_lo = float(alo - std::ldexp(std::abs(alo), -14)), sl.a_hi = float(ahi + std::ldexp(std::abs(ahi), -14));
+      sl.a_lo = out(lo_o, 1.0 / 16), sl.a_hi = -out(hi_o, 1.0 / 16);
+      sl.x_lo = out(lo_o, 0.25), sl.x_hi = -out(hi_o, 0.25);
+      sl.s_lo = in(lo_o, 0.25), sl.s_hi = -in(hi_o, 0.25);
       sl.guard = float(std::ldexp(l1 * double(d_max), -5));
     }
     // The buffers through local pointers: a store to closed_px (bytes) may alias any
@@ -351,9 +365,12 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
         const float nd = (sl.n[0] * dir[0][p] + sl.n[1] * dir[1][p]) + sl.n[2] * dir[2][p];
         if (std::abs(nd) >= sl.guard) {
           const float r = 1.0f / nd;
-          const float t1 = sl.a_lo * r, t2 = sl.a_hi * r;
+          const float t1 = sl.a_lo * r, t2 = sl.a_hi * r, x1 = sl.x_lo * r, x2 = sl.x_hi * r;
+          const float u1 = sl.s_lo * r, u2 = sl.s_hi * r;
           tn = std::max(tn, std::min(t1, t2));
-          tf = std::min(tf, std::max(t1, t2));
+          tf = std::min(tf, std::max(x1, x2));
+          sn = std::max(sn, std::min(u1, u2));
+          sf = std::min(sf, std::max(u1, u2));
         }
       }
       if (miss || !(tn <= tf)) return;

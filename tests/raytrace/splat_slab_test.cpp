@@ -198,7 +198,7 @@ TEST(SplatSlab, SlabsHoldEveryVoxelOfTheirNode) {
   inputs.push_back(test::reduce_scene("plant", 8, sreq));
   inputs.push_back(test::reduce_scene("atrium", 8, sreq));
   for (size_t i = 0; i < inputs.size(); ++i) {
-    for (const Structure& s : encode_all(inputs[i].r, inputs[i].in, sreq)) {
+    for (const Structure& s : test::encode_both_leaves(inputs[i], sreq)) {
       const auto table = splat_boxes_of(s);
       SlabCount c;
       switch (s.info().format) {
@@ -263,6 +263,85 @@ TEST(SplatSlab, SlabsStartTiltedWallsNearer) {
       }
     }
   }
+}
+
+// Planes at random angles through a 2^levels grid, one voxel per column along each
+// plane's steepest axis, so the slabs of their nodes lie at every angle.
+std::vector<uint64_t> tilted_planes(int levels, uint64_t seed) {
+  test::SplitMix rng{seed};
+  const int64_t n = int64_t(1) << levels;
+  std::vector<uint64_t> codes;
+  for (int k = 0; k < 3; ++k) {
+    double nv[3];
+    for (double& c : nv) c = rng.unit() * 2 - 1;
+    int up = 0;  // the axis the plane is steepest against: one voxel per column along it
+    for (int a = 1; a < 3; ++a)
+      if (std::abs(nv[a]) > std::abs(nv[up])) up = a;
+    const double off = (0.3 + 0.4 * rng.unit()) * double(n) * (std::abs(nv[0]) + std::abs(nv[1]) + std::abs(nv[2]));
+    const int u = (up + 1) % 3, w = (up + 2) % 3;
+    for (int64_t i = 0; i < n; ++i)
+      for (int64_t j = 0; j < n; ++j) {
+        int64_t c[3];
+        c[u] = i, c[w] = j;
+        const double base = (nv[0] > 0 ? 0 : -nv[0]) + (nv[1] > 0 ? 0 : -nv[1]) + (nv[2] > 0 ? 0 : -nv[2]);
+        c[up] = std::lround((off - base * double(n) - nv[u] * double(i) - nv[w] * double(j)) / nv[up]);
+        if (c[up] < 0 || c[up] >= n) continue;
+        codes.push_back(morton_encode(uint32_t(c[0]), uint32_t(c[1]), uint32_t(c[2])));
+      }
+  }
+  std::sort(codes.begin(), codes.end());
+  codes.erase(std::unique(codes.begin(), codes.end()), codes.end());
+  return codes;
+}
+
+// The slabs' closing test against every hit: planes at random angles and the procedural
+// atrium and plant (their walls cross the nodes' faces), seen from eyes outside, inside and
+// among them with random fields of view, and the scenes' named views in one and two bands.
+// A pixel closed by a node whose box its ray passes but whose slab it only enters near the
+// box's far side would keep a start past a hit just beyond that node (so the closing test
+// takes the shrunk slab too: closing by the box alone fails here with no entry margin).
+TEST(SplatSlab, RandomViewsOverTiltedPlanesKeepEveryHit) {
+  test::SplitMix rng{29};
+  StructureRequest sreq;
+  sreq.formats = {Format::kSvdag, Format::kSsvdag, *parse_format("cube48pt")};
+  size_t pixels = 0;
+  for (int input = 0; input < 8; ++input) {
+    const int levels = 7 + input % 2;
+    const uint64_t seed = uint64_t(input / 2);
+    {
+      // Tilted planes, then the procedural atrium (its walls cross the nodes' faces).
+      const test::Reduced r = input < 6 ? test::reduce_codes(tilted_planes(levels, seed), levels, sreq)
+                                        : test::reduce_scene(input == 6 ? "atrium" : "plant", 8, sreq);
+      const std::vector<Structure> structures = test::encode_both_leaves(r, sreq);
+      std::vector<View> named;
+      if (input >= 6)
+        for (const std::string& cam : view_names(input == 6 ? "proc:atrium" : "proc:plant"))
+          named.push_back(named_view(input == 6 ? "proc:atrium" : "proc:plant", cam));
+      for (int v = 0; v < 24 + int(named.size()); ++v) {
+        View view;
+        view.fov_y_deg = 20 + rng.unit() * 90;
+        const double rad = v % 3 == 0 ? 0.3 * rng.unit() : v % 3 == 1 ? 0.8 : 1.2 + rng.unit();
+        for (int a = 0; a < 3; ++a) view.eye[a] = 0.5 + rad * (rng.unit() * 2 - 1), view.target[a] = rng.unit();
+        int width = 48 + int(rng.below(48)), height = 36 + int(rng.below(36));
+        if (v >= 24) view = named[size_t(v - 24)], width = 96, height = 64;
+        for (const Structure& s : structures) {
+          const auto rays = primary_rays(view, s.info().grid, width, height);
+          const auto cold = trace_rays(s, rays, 1);
+          SplatPass pass(splat_camera(view, s.info().grid, width, height), 1 + v % 2);
+          pass.prepare(s, splat_boxes_of(s));
+          std::vector<float> start(rays.size());
+          pass.starts_into(s, rays, start);
+          const auto h = trace_rays(s, rays, 1, start);
+          for (size_t i = 0; i < rays.size(); ++i)
+            ASSERT_NO_FATAL_FAILURE(test::expect_same_hit(cold[i], h[i], std::string(format_name(s.info().format)) + " input " +
+                                                                             std::to_string(input) + " view " + std::to_string(v) +
+                                                                             " pixel " + std::to_string(i)));
+          pixels += rays.size();
+        }
+      }
+    }
+  }
+  EXPECT_GT(pixels, 300000u);
 }
 
 }  // namespace
