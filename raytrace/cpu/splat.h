@@ -12,23 +12,23 @@
 // primary ray instead of 8.9). A node at least kBoxLevelsAbove levels above the bricks fills
 // the box of its voxels instead (splat_boxes, built once per structure before the frames),
 // which holds and lies inside the same: 4.6 iterations there, 5.7 instead of 12.2 at 64K^3. A
-// pixel whose ray passes the node's region shrunk by a quarter voxel (box and slab)
-// is closed: no later node can give it an earlier start, so a node whose pixels are all
+// pixel whose ray passes the node's box shrunk by a quarter voxel, having entered its
+// region before it leaves that shrunk box, is closed: no later node can give it an earlier start, so a node whose pixels are all
 // closed is skipped with its subtree.
 //
 // Why it is safe. Children are visited in the order near ^ j, j = 0..7 (near: the eye's
 // side of the node's centre on each axis). A ray from the eye crosses each mid-plane at
 // most once, from the eye's side to the other, so the set of far sides it is on only
 // grows along it: a ray that meets two nodes meets them in the visit order. A closed
-// pixel's ray really passes the interior of its closing region, inside node N (the shrinking
+// pixel's ray really passes the interior of its closing box, inside node N (the shrinking
 // absorbs the rounding of the float plane times, below 2^-6 voxel at 2^17 voxels), so it
-// meets N before any node visited after N: a hit in such a node comes after the entry the
-// pixel keeps (at most its entry into N's region, which comes before the ray is in the
-// shrunk region, inside N). A hit in a node visited before N lies in
-// a splatted region (a box, cut by a slab that holds every voxel of its node) whose
-// enlarged region the ray enters no later than the hit, and until it closes a pixel keeps
-// the least entry over every region it touches. A pixel no box touched hits nothing (start +inf: the walk
-// returns a miss at once). Nodes that cannot hold a pixel's ray are only skipped by a
+// meets N before any node visited after N: a hit in such a node comes after the ray leaves
+// the shrunk box, so after the entry the pixel keeps (at most its entry into N's region,
+// which the closing test requires before that). A hit in a node visited before N lies in a
+// splatted region (a box, cut by a slab that holds every voxel of its node) whose enlarged
+// region the ray enters no later than the hit, and until it closes a pixel keeps the least
+// entry over every region it touches. A pixel no region touched hits nothing (start +inf:
+// the walk returns a miss at once). Nodes that cannot hold a pixel's ray are only skipped by a
 // conservative rectangle (the clipped box's projection).
 #include <algorithm>
 #include <bit>
@@ -88,13 +88,13 @@ static_assert(byte_run(0, 8) == ~uint64_t(0) && byte_run(7, 1) != 0 && byte_run(
 
 // A node's slab as the fill uses it (on: it has one): n the normal; a_lo and a_hi the
 // planes n.x = lo and hi for the entry time, enlarged by a sixteenth of a voxel, x_lo and
-// x_hi for the exit (whether the ray enters at all), by a quarter as the box, s_lo and s_hi
-// shrunk by a quarter for the closing test; each less n.o. A ray whose |n.d| is below
-// `guard` ignores the slab (its times would carry too much rounding).
+// x_hi for the exit (whether the ray enters at all), by a quarter as the box; each less
+// n.o. A ray whose |n.d| is below `guard` ignores the slab (its times would carry too much
+// rounding).
 struct FillSlab {
   bool on = false;
   float n[3] = {0, 0, 0};
-  float a_lo = 0, a_hi = 0, x_lo = 0, x_hi = 0, s_lo = 0, s_hi = 0, guard = 0;
+  float a_lo = 0, a_hi = 0, x_lo = 0, x_hi = 0, guard = 0;
 };
 
 #if defined(__SSE2__)
@@ -148,17 +148,14 @@ inline void fill_4wide(const float elo[3], const float ehi[3], const float slo[3
       const __m128 r = _mm_div_ps(_mm_set1_ps(1.0f), nd);
       const __m128 t1 = _mm_mul_ps(_mm_set1_ps(sl.a_lo), r), t2 = _mm_mul_ps(_mm_set1_ps(sl.a_hi), r);
       const __m128 x1 = _mm_mul_ps(_mm_set1_ps(sl.x_lo), r), x2 = _mm_mul_ps(_mm_set1_ps(sl.x_hi), r);
-      const __m128 u1 = _mm_mul_ps(_mm_set1_ps(sl.s_lo), r), u2 = _mm_mul_ps(_mm_set1_ps(sl.s_hi), r);
       tn = _mm_or_ps(_mm_and_ps(guard, _mm_max_ps(_mm_min_ps(t2, t1), tn)), _mm_andnot_ps(guard, tn));
       tf = _mm_or_ps(_mm_and_ps(guard, _mm_min_ps(_mm_max_ps(x2, x1), tf)), _mm_andnot_ps(guard, tf));
-      sn = _mm_or_ps(_mm_and_ps(guard, _mm_max_ps(_mm_min_ps(u2, u1), sn)), _mm_andnot_ps(guard, sn));
-      sf = _mm_or_ps(_mm_and_ps(guard, _mm_min_ps(_mm_max_ps(u2, u1), sf)), _mm_andnot_ps(guard, sf));
     }
     const int enter = _mm_movemask_ps(_mm_cmple_ps(tn, tf)) & open4;
     if (enter == 0) continue;
     alignas(16) float t[4];
     _mm_store_ps(t, _mm_min_ps(tn, _mm_loadu_ps(fst + p)));
-    const int shut = enter & _mm_movemask_ps(_mm_cmplt_ps(sn, sf));
+    const int shut = enter & _mm_movemask_ps(_mm_and_ps(_mm_cmplt_ps(sn, sf), _mm_cmple_ps(tn, sf)));
     for (int k = 0; k < 4; ++k) {
       if ((enter >> k & 1) == 0) continue;
       fst[p + size_t(k)] = t[k];
@@ -311,7 +308,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     }
     FillSlab sl;
     if (slab != nullptr && !slab->none()) {
-      // Moved out (in: the shrunk planes) by a margin in voxels (|n|_1 m is a cube of side
+      // Moved out by a margin in voxels (|n|_1 m is a cube of side
       // 2m's support along n) and by 2^-14 of the distance, far more than the rounding of
       // n.d (at most 3 u |n|_1 max|d|, so a relative 96 u where |n.d| passes the guard), of
       // its reciprocal and of the product. The entry needs no more: a voxel of the node lies
@@ -321,13 +318,11 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
       const double l1 = double(slab->l1());
       const double no = double(slab->n[0]) * o[0] + double(slab->n[1]) * o[1] + double(slab->n[2]) * o[2];
       auto out = [&](double a, double m) { return float(a - m * l1 - std::ldexp(std::abs(a - m * l1), -14)); };
-      auto in = [&](double a, double m) { return float(a + m * l1 + std::ldexp(std::abs(a + m * l1), -14)); };
       const double lo_o = double(slab->lo) - no, hi_o = -(double(slab->hi) - no);  // hi as -(-hi) below
       sl.on = true;
       for (int a = 0; a < 3; ++a) sl.n[a] = float(slab->n[a]);
       sl.a_lo = out(lo_o, 1.0 / 16), sl.a_hi = -out(hi_o, 1.0 / 16);
       sl.x_lo = out(lo_o, 0.25), sl.x_hi = -out(hi_o, 0.25);
-      sl.s_lo = in(lo_o, 0.25), sl.s_hi = -in(hi_o, 0.25);
       sl.guard = float(std::ldexp(l1 * double(d_max), -5));
     }
     // The buffers through local pointers: a store to closed_px (bytes) may alias any
@@ -366,16 +361,13 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
         if (std::abs(nd) >= sl.guard) {
           const float r = 1.0f / nd;
           const float t1 = sl.a_lo * r, t2 = sl.a_hi * r, x1 = sl.x_lo * r, x2 = sl.x_hi * r;
-          const float u1 = sl.s_lo * r, u2 = sl.s_hi * r;
           tn = std::max(tn, std::min(t1, t2));
           tf = std::min(tf, std::max(x1, x2));
-          sn = std::max(sn, std::min(u1, u2));
-          sf = std::min(sf, std::max(u1, u2));
         }
       }
       if (miss || !(tn <= tf)) return;
       fst[p] = std::min(fst[p], tn);
-      if (inside && sn < sf) close(p, x, y);
+      if (inside && sn < sf && tn <= sf) close(p, x, y);
     };
     for (int y = y0; y <= y1; ++y) {
       const size_t row = size_t(y - yb) * w;

@@ -297,9 +297,10 @@ std::vector<uint64_t> tilted_planes(int levels, uint64_t seed) {
 // The slabs' closing test against every hit: planes at random angles and the procedural
 // atrium and plant (their walls cross the nodes' faces), seen from eyes outside, inside and
 // among them with random fields of view, and the scenes' named views in one and two bands.
-// A pixel closed by a node whose box its ray passes but whose slab it only enters near the
-// box's far side would keep a start past a hit just beyond that node (so the closing test
-// takes the shrunk slab too: closing by the box alone fails here with no entry margin).
+// A pixel closed by a node whose box its ray passes but whose slab it enters only after
+// leaving the shrunk box would keep a start past a hit just beyond that node (so a pixel
+// closes only where its entry comes before it leaves the shrunk box: without that test,
+// and with no margin on the slab's entry, this test fails).
 TEST(SplatSlab, RandomViewsOverTiltedPlanesKeepEveryHit) {
   test::SplitMix rng{29};
   StructureRequest sreq;
