@@ -3,9 +3,9 @@
 // to back from the eye, each projected to the pixels whose rays may enter it; a node small
 // on screen (at most kSplatPixels pixels, or kSplatShallowPixels with a box shallow along
 // the view) or at the brick level is splatted: each of
-// those pixels whose ray enters its box cut by its slab (splat_slab.h; both enlarged by a
-// quarter voxel) keeps the least such entry time, less half a voxel, as its start
-// (ssv_trace_from). The box splatted is
+// those pixels whose ray enters its box cut by its slab (splat_slab.h; enlarged by a quarter
+// voxel, the slab's entry by a sixteenth) keeps the least such entry time, less half a
+// voxel, as its start (ssv_trace_from). The box splatted is
 // that of the node's present children (of a brick, its non-empty 2^3 blocks): it holds
 // all the node holds and lies inside the node, so what follows holds for it as for the
 // node's, and rays start nearer their hit (conference 8K^3 `center`: 6.5 iterations a
@@ -13,8 +13,8 @@
 // the box of its voxels instead (splat_boxes, built once per structure before the frames),
 // which holds and lies inside the same: 4.6 iterations there, 5.7 instead of 12.2 at 64K^3. A
 // pixel whose ray passes the node's box shrunk by a quarter voxel, having entered its
-// region before it leaves that shrunk box, is closed: no later node can give it an earlier start, so a node whose pixels are all
-// closed is skipped with its subtree.
+// region before it leaves that shrunk box, is closed: no later node can give it an earlier
+// start, so a node whose pixels are all closed is skipped with its subtree.
 //
 // Why it is safe. Children are visited in the order near ^ j, j = 0..7 (near: the eye's
 // side of the node's centre on each axis). A ray from the eye crosses each mid-plane at
@@ -308,13 +308,14 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
     }
     FillSlab sl;
     if (slab != nullptr && !slab->none()) {
-      // Moved out by a margin in voxels (|n|_1 m is a cube of side
-      // 2m's support along n) and by 2^-14 of the distance, far more than the rounding of
-      // n.d (at most 3 u |n|_1 max|d|, so a relative 96 u where |n.d| passes the guard), of
-      // its reciprocal and of the product. The entry needs no more: a voxel of the node lies
-      // in the slab, so no ray enters it before it enters the slab, and the start's half
-      // voxel (below) takes the walk's own rounding as for the box (a quarter there cost the
-      // bunny 2K^3 0.3 iterations a hit; raytrace/profile_stops2.md, "Stop 37").
+      // Moved out by a margin of m voxels (m |n|_1 is the support along n of a cube of side
+      // 2m) and by 2^-14 of the distance, far more than the rounding of n.d (at most
+      // 3 u |n|_1 max|d|, so a relative 96 u where |n.d| passes the guard), of its reciprocal
+      // and of the product. The entry needs little margin: a voxel of the node lies in the
+      // slab, so no ray enters it before it enters the slab, and the start's half voxel
+      // (below) takes the walk's own rounding as for the box; it keeps a sixteenth (a
+      // quarter cost the bunny 2K^3 0.33 iterations a hit, raytrace/README.md, "Stop 37").
+      // The exit keeps the box's quarter: it decides whether the ray enters at all.
       const double l1 = double(slab->l1());
       const double no = double(slab->n[0]) * o[0] + double(slab->n[1]) * o[1] + double(slab->n[2]) * o[2];
       auto out = [&](double a, double m) { return float(a - m * l1 - std::ldexp(std::abs(a - m * l1), -14)); };

@@ -34,26 +34,24 @@ inline void unpack_box(uint64_t v, int64_t side, int64_t lo[3], int64_t hi[3]) {
     hi[a] = std::min(side, int64_t((v >> (21 * a + 10)) & 2047u) * u);
   }
 }
-// The box through transform `state` (the node seen in the walk's frame): actual axis a is
-// stored axis sigma(a), mirrored where the stored slot of actual slot 0 has that bit.
+// The box through transform `state` (the node seen in the walk's frame; axis_map).
 template <class T>
 void transform_box(ssv_uint state, int64_t side, const int64_t lo[3], const int64_t hi[3], int64_t olo[3], int64_t ohi[3]) {
-  const ssv_uint s0 = T::slot_of(state, 0);
+  const AxisMap m = axis_map<T>(state);
   for (int a = 0; a < 3; ++a) {
-    const ssv_uint bit = T::slot_of(state, 1u << a) ^ s0;
-    const int sa = bit == 1u ? 0 : bit == 2u ? 1 : 2;
-    if ((s0 & bit) != 0u)
+    const int sa = m.axis[a];
+    if (m.mirror[a])
       olo[a] = side - hi[sa], ohi[a] = side - lo[sa];
     else
       olo[a] = lo[sa], ohi[a] = hi[sa];
   }
 }
 
-// The boxes of the nodes of `s` at least kBoxLevelsAbove levels above the bricks, each the
-// union of its children's boxes (a brick's: of its voxels) through their pointers'
-// transforms and moved to their slots, so each holds all the node's voxels and lies inside
-// it: bottom-up over the DAG, each stored node once (a node between them and the bricks,
-// none with kBoxLevelsAbove 1, is computed at each reference).
+// The boxes and slabs (splat_slab.h) of the nodes of `s` at least kBoxLevelsAbove levels
+// above the bricks, each box the union of its children's boxes (a brick's: of its voxels)
+// through their pointers' transforms and moved to their slots, so each holds all the node's
+// voxels and lies inside it: bottom-up over the DAG, each stored node once (a node between
+// them and the bricks, none with kBoxLevelsAbove 1, is computed at each reference).
 template <class F>
 SplatBoxes splat_boxes(const Structure& s) {
   using T = Traversal<F>;

@@ -57,7 +57,7 @@ inline NodeSlab unpack_slab(uint64_t v, int64_t side) {
   return s;
 }
 
-// How transform `state` maps a node's stored frame to the walk's (as transform_box):
+// How transform `state` maps a node's stored frame to the walk's (for boxes and slabs):
 // actual axis a is stored axis axis[a], mirrored (x -> side - x) where mirror[a].
 struct AxisMap {
   int axis[3];
