@@ -419,7 +419,8 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
       if (const SplatBoxes::Slot* v = boxes->find_slot(d, node)) {
         int64_t slo[3], shi[3], tlo[3], thi[3];
         unpack_box(v->box, iside, slo, shi);
-        transform_box<T>(state, iside, slo, shi, tlo, thi);
+        const AxisMap m = axis_map<T>(state);
+        transform_box(m, iside, slo, shi, tlo, thi);
         double vlo[3], vhi[3], depth = 0;
         int64_t thin = iside;
         for (int a = 0; a < 3; ++a) {
@@ -429,7 +430,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
         }
         if (splat || (shallow_size && depth <= kShallowVoxels) || (thin_size && thin <= kThinVoxels)) {
           if (!scratch.slabs) return fill(vlo, vhi, nullptr, x0, x1, y0, y1);
-          const NodeSlab sw = slab_in_walk_frame<T>(v->slab, state, iside, x, y, z);
+          const NodeSlab sw = slab_in_walk_frame(v->slab, m, iside, x, y, z);
           return fill(vlo, vhi, &sw, x0, x1, y0, y1);
         }
       }

@@ -34,10 +34,8 @@ inline void unpack_box(uint64_t v, int64_t side, int64_t lo[3], int64_t hi[3]) {
     hi[a] = std::min(side, int64_t((v >> (21 * a + 10)) & 2047u) * u);
   }
 }
-// The box through transform `state` (the node seen in the walk's frame; axis_map).
-template <class T>
-void transform_box(ssv_uint state, int64_t side, const int64_t lo[3], const int64_t hi[3], int64_t olo[3], int64_t ohi[3]) {
-  const AxisMap m = axis_map<T>(state);
+// The box through a transform's axis map (the node seen in the walk's frame; axis_map).
+inline void transform_box(const AxisMap& m, int64_t side, const int64_t lo[3], const int64_t hi[3], int64_t olo[3], int64_t ohi[3]) {
   for (int a = 0; a < 3; ++a) {
     const int sa = m.axis[a];
     if (m.mirror[a])
@@ -165,77 +163,75 @@ SplatBoxes splat_boxes(const Structure& s) {
       k.m = axis_map<T>(cs);
       k.brick = bricks_below ? brick(child) : -1;
       int64_t tlo[3], thi[3];
-      transform_box<T>(cs, half, k.lo, k.hi, tlo, thi);
+      transform_box(k.m, half, k.lo, k.hi, tlo, thi);
       for (int a = 0; a < 3; ++a) {
         k.off[a] = ((slot >> a) & 1u) * half;
         lo[a] = std::min(lo[a], k.off[a] + tlo[a]), hi[a] = std::max(hi[a], k.off[a] + thi[a]);
       }
     }
-    {
-      // The slab's normal: above the bricks, the least-variance direction of the voxels'
-      // centres; higher, the children's normals summed with one orientation, each weighted
-      // by its node's area.
-      double nv[3] = {0, 0, 0};
-      if (bricks_below) {
-        // The moments moved to the parent's frame: x[a] = off[a] + (mirror ? 4 - xs : xs), xs
-        // the brick's coordinate on its stored axis.
-        double cnt = 0, sum[3] = {0, 0, 0}, sq[3][3] = {};
-        for (int i = 0; i < nk; ++i) {
-          const Brick& k = bricks[size_t(kids[i].brick)];
-          double sg[3], sh[3], ks[3];  // x[a] = sh[a] + sg[a] xs[axis[a]]
-          for (int a = 0; a < 3; ++a) {
-            sg[a] = kids[i].m.mirror[a] ? -1.0 : 1.0;
-            sh[a] = double(kids[i].off[a]) + (kids[i].m.mirror[a] ? 4.0 : 0.0);
-            ks[a] = double(k.sum[kids[i].m.axis[a]]);
-          }
-          cnt += k.count;
-          for (int a = 0; a < 3; ++a) {
-            sum[a] += sh[a] * k.count + sg[a] * ks[a];
-            for (int q = a; q < 3; ++q)
-              sq[a][q] += sg[a] * sg[q] * double(k.sq[kids[i].m.axis[a]][kids[i].m.axis[q]]) + sh[a] * sg[q] * ks[q] +
-                          sh[q] * sg[a] * ks[a] + sh[a] * sh[q] * k.count;
-          }
+    // The slab's normal: above the bricks, the least-variance direction of the voxels'
+    // centres; higher, the children's normals summed with one orientation, each weighted
+    // by its node's area.
+    double nv[3] = {0, 0, 0};
+    if (bricks_below) {
+      // The moments moved to the parent's frame: x[a] = off[a] + (mirror ? 4 - xs : xs), xs
+      // the brick's coordinate on its stored axis.
+      double cnt = 0, sum[3] = {0, 0, 0}, sq[3][3] = {};
+      for (int i = 0; i < nk; ++i) {
+        const Brick& k = bricks[size_t(kids[i].brick)];
+        double sg[3], sh[3], ks[3];  // x[a] = sh[a] + sg[a] xs[axis[a]]
+        for (int a = 0; a < 3; ++a) {
+          sg[a] = kids[i].m.mirror[a] ? -1.0 : 1.0;
+          sh[a] = double(kids[i].off[a]) + (kids[i].m.mirror[a] ? 4.0 : 0.0);
+          ks[a] = double(k.sum[kids[i].m.axis[a]]);
         }
-        if (cnt >= 3) {
-          double cov[3][3];
-          for (int a = 0; a < 3; ++a)
-            for (int q = a; q < 3; ++q) cov[a][q] = cov[q][a] = sq[a][q] / cnt - (sum[a] / cnt) * (sum[q] / cnt);
-          least_eigenvector(cov, nv);
-        }
-      } else {
-        for (int i = 0; i < nk; ++i) {
-          const NodeSlab ks = transform_slab(kids[i].m, half, kids[i].slab);
-          if (ks.none()) continue;
-          const double len = std::sqrt(double(ks.n[0]) * ks.n[0] + double(ks.n[1]) * ks.n[1] + double(ks.n[2]) * ks.n[2]);
-          double ext = 1;
-          for (int a = 0; a < 3; ++a) ext *= double(std::max<int64_t>(1, kids[i].hi[a] - kids[i].lo[a]));
-          const double w = std::cbrt(ext * ext) / len;
-          const double sgn = nv[0] * ks.n[0] + nv[1] * ks.n[1] + nv[2] * ks.n[2] < 0 ? -w : w;
-          for (int a = 0; a < 3; ++a) nv[a] += sgn * ks.n[a];
+        cnt += k.count;
+        for (int a = 0; a < 3; ++a) {
+          sum[a] += sh[a] * k.count + sg[a] * ks[a];
+          for (int q = a; q < 3; ++q)
+            sq[a][q] += sg[a] * sg[q] * double(k.sq[kids[i].m.axis[a]][kids[i].m.axis[q]]) + sh[a] * sg[q] * ks[q] +
+                        sh[q] * sg[a] * ks[a] + sh[a] * sh[q] * k.count;
         }
       }
-      quantize_normal(nv, slab.n);
-      if (!slab.none()) {
-        double up[3], down[3];
-        for (int a = 0; a < 3; ++a) up[a] = slab.n[a], down[a] = -slab.n[a];
-        double top = -1e300, bottom = -1e300;
-        for (int i = 0; i < nk; ++i) {
-          top = std::max(top, child_support(kids[i], half, up));
-          bottom = std::max(bottom, child_support(kids[i], half, down));
-        }
-        // The exact supports are fractions with denominators of at most 127 (the n[a] the
-        // duality divides by), so one within 1e-6 of an integer is that integer while the
-        // products' rounding stays far below that (below 2^20); else rounded outwards past it.
-        auto up_to_integer = [](double h) {
-          const double k = std::round(h);
-          return std::abs(h) < double(1 << 20) && std::abs(h - k) <= 1e-6 ? int64_t(k) : int64_t(std::ceil(h + 1e-9 * (1 + std::abs(h))));
-        };
-        slab.hi = up_to_integer(top);
-        slab.lo = -up_to_integer(bottom);
-        // No thinner than the box across it: no slab.
-        const double across = box_support(up, lo, hi) + box_support(down, lo, hi);
-        if (double(slab.hi - slab.lo) >= across) slab = NodeSlab{};
+      if (cnt >= 3) {
+        double cov[3][3];
+        for (int a = 0; a < 3; ++a)
+          for (int q = a; q < 3; ++q) cov[a][q] = cov[q][a] = sq[a][q] / cnt - (sum[a] / cnt) * (sum[q] / cnt);
+        least_eigenvector(cov, nv);
       }
+    } else {
+      for (int i = 0; i < nk; ++i) {
+        const NodeSlab ks = transform_slab(kids[i].m, half, kids[i].slab);
+        if (ks.none()) continue;
+        const double len = std::sqrt(double(ks.n[0]) * ks.n[0] + double(ks.n[1]) * ks.n[1] + double(ks.n[2]) * ks.n[2]);
+        double ext = 1;
+        for (int a = 0; a < 3; ++a) ext *= double(std::max<int64_t>(1, kids[i].hi[a] - kids[i].lo[a]));
+        const double w = std::cbrt(ext * ext) / len;
+        const double sgn = nv[0] * ks.n[0] + nv[1] * ks.n[1] + nv[2] * ks.n[2] < 0 ? -w : w;
+        for (int a = 0; a < 3; ++a) nv[a] += sgn * ks.n[a];
+      }
+    }
+    quantize_normal(nv, slab.n);
+    if (!slab.none()) {
+      double up[3], down[3];
+      for (int a = 0; a < 3; ++a) up[a] = slab.n[a], down[a] = -slab.n[a];
+      double top = -1e300, bottom = -1e300;
+      for (int i = 0; i < nk; ++i) {
+        top = std::max(top, child_support(kids[i], half, up));
+        bottom = std::max(bottom, child_support(kids[i], half, down));
+      }
+      // The exact supports are fractions with denominators of at most 127 (the n[a] the
+      // duality divides by), so one within 1e-6 of an integer is that integer while the
+      // products' rounding stays far below that (below 2^20); else rounded outwards past it.
+      auto up_to_integer = [](double h) {
+        const double k = std::round(h);
+        return std::abs(h) < double(1 << 20) && std::abs(h - k) <= 1e-6 ? int64_t(k) : int64_t(std::ceil(h + 1e-9 * (1 + std::abs(h))));
+      };
+      slab.hi = up_to_integer(top);
+      slab.lo = -up_to_integer(bottom);
+      // No thinner than the box across it: no slab.
+      const double across = box_support(up, lo, hi) + box_support(down, lo, hi);
+      if (double(slab.hi - slab.lo) >= across) slab = NodeSlab{};
     }
     const uint64_t packed = pack_box(lo, hi, side), packed_slab = pack_slab(slab, side);
     if (kept) out.insert(d, node, packed, packed_slab);

@@ -88,11 +88,10 @@ inline NodeSlab transform_slab(const AxisMap& m, int64_t side, const NodeSlab& s
   o.lo = s.lo - c, o.hi = s.hi - c;
   return o;
 }
-// The packed slab of the node at cell (x, y, z) of side `side`, seen through `state`, in
-// grid coordinates (the splat's frame).
-template <class T>
-NodeSlab slab_in_walk_frame(uint64_t packed, ssv_uint state, int64_t side, uint32_t x, uint32_t y, uint32_t z) {
-  NodeSlab s = transform_slab(axis_map<T>(state), side, unpack_slab(packed, side));
+// The packed slab of the node at cell (x, y, z) of side `side`, seen through the axis map
+// of its transform, in grid coordinates (the splat's frame).
+inline NodeSlab slab_in_walk_frame(uint64_t packed, const AxisMap& m, int64_t side, uint32_t x, uint32_t y, uint32_t z) {
+  NodeSlab s = transform_slab(m, side, unpack_slab(packed, side));
   if (s.none()) return s;
   const int64_t shift = (int64_t(s.n[0]) * x + int64_t(s.n[1]) * y + int64_t(s.n[2]) * z) * side;
   s.lo += shift, s.hi += shift;

@@ -159,7 +159,7 @@ void count_slabs(const Structure& s, const SplatBoxes& table, SlabCount& c) {
     ASSERT_NE(e, nullptr) << d;
     ++c.nodes;
     const int64_t side = int64_t(1) << (levels - d);
-    const NodeSlab sl = rt::slab_in_walk_frame<T>(e->slab, state, side, x, y, z);
+    const NodeSlab sl = rt::slab_in_walk_frame(e->slab, rt::axis_map<T>(state), side, x, y, z);
     if (sl.none()) return;
     ++c.slabbed;
     double across_lo = 1e300, across_hi = -1e300;
