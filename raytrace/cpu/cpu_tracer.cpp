@@ -88,15 +88,8 @@ std::vector<float> beam_starts(const BeamGrid& g, std::span<const SsvRay> tile_r
 SplatPass::SplatPass(const SplatCamera& c, int threads)
     : cam_(c), bands_(size_t(std::clamp(threads, 1, std::max(1, c.height)))) {}
 
-const SplatBoxes::Slot* SplatBoxes::find_slot(int depth, uint32_t node) const {
+const SplatBoxes::Slot* SplatBoxes::find_hashed(int depth, uint32_t node) const {
   const uint64_t k = key(depth, node);
-  if (!bucket.empty()) {
-    const size_t b = node >> shift;
-    if (b + 1 >= bucket.size()) return nullptr;
-    for (uint32_t i = bucket[b]; i < bucket[b + 1]; ++i)
-      if (slots[i].key == k) return &slots[i];
-    return nullptr;
-  }
   if (slots.empty()) return nullptr;
   const uint64_t mask = slots.size() - 1;
   for (uint64_t i = (k * 0x9E3779B97F4A7C15ull) >> 20 & mask;; i = (i + 1) & mask) {

@@ -76,11 +76,29 @@ struct SplatBoxes {
   size_t count = 0;
   // The packed box of the node, or nullptr.
   const uint64_t* find(int depth, uint32_t node) const;
-  const Slot* find_slot(int depth, uint32_t node) const;  // its box and slab, or nullptr
+  const Slot* find_slot(int depth, uint32_t node) const {  // its box and slab, or nullptr
+    if (bucket.empty()) return find_hashed(depth, node);
+    const uint64_t k = key(depth, node);
+    const size_t b = node >> shift;
+    if (b + 1 >= bucket.size()) return nullptr;
+    for (uint32_t i = bucket[b]; i < bucket[b + 1]; ++i)
+      if (slots[i].key == k) return &slots[i];
+    return nullptr;
+  }
+  // Starts the loads of find_slot(., node) once finished: the splat calls it for a node's
+  // children before it visits them, so that their lookups (on a large table each a cache
+  // miss) overlap instead of following one another.
+  void prefetch(uint32_t node) const {
+    const size_t b = node >> shift;
+    if (b + 1 < bucket.size()) __builtin_prefetch(slots.data() + bucket[b]);
+  }
   void reserve(size_t n);  // room for n entries without growing
   void insert(int depth, uint32_t node, uint64_t box, uint64_t slab = 0);  // before finish() only
   void finish();
   static uint64_t key(int depth, uint32_t node) { return ((uint64_t(depth) << 32) | node) + 1; }
+
+ private:
+  const Slot* find_hashed(int depth, uint32_t node) const;  // while built
 };
 // The node boxes of `s` (raytrace/cpu/splat.h, splat_boxes): from the structure alone, so
 // one table serves every view of it.

@@ -318,13 +318,14 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
       // The exit keeps the box's quarter: it decides whether the ray enters at all.
       const double l1 = double(slab->l1());
       const double no = double(slab->n[0]) * o[0] + double(slab->n[1]) * o[1] + double(slab->n[2]) * o[2];
-      auto out = [&](double a, double m) { return float(a - m * l1 - std::ldexp(std::abs(a - m * l1), -14)); };
+      // (x 2^-14 and 2^-5: exact, as std::ldexp, without a library call a node.)
+      auto out = [&](double a, double m) { return float(a - m * l1 - std::abs(a - m * l1) * 0x1p-14); };
       const double lo_o = double(slab->lo) - no, hi_o = -(double(slab->hi) - no);  // hi as -(-hi) below
       sl.on = true;
       for (int a = 0; a < 3; ++a) sl.n[a] = float(slab->n[a]);
       sl.a_lo = out(lo_o, 1.0 / 16), sl.a_hi = -out(hi_o, 1.0 / 16);
       sl.x_lo = out(lo_o, 0.25), sl.x_hi = -out(hi_o, 0.25);
-      sl.guard = float(std::ldexp(l1 * double(d_max), -5));
+      sl.guard = float(l1 * double(d_max) * 0x1p-5);
     }
     // The buffers through local pointers: a store to closed_px (bytes) may alias any
     // memory, so the vectors' own pointers, read through the closure, would be loaded again
@@ -447,9 +448,17 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
       return fill(vlo, vhi, nullptr, x0, x1, y0, y1);
     }
     const ssv_uint near = (e[0] >= lo[0] + half ? 1u : 0u) | (e[1] >= lo[1] + half ? 2u : 0u) | (e[2] >= lo[2] + half ? 4u : 0u);
+    // The children listed first and the loads of their table entries started, then each
+    // visited in that order.
+    ssv_uint ca[8], cn[8], cst[8];
+    int nc = 0;
     for_each_child<F>(b, d, node, state, near, [&](ssv_uint a, ssv_uint child, ssv_uint cs) {
-      self(self, d + 1, child, cs, 2 * x + (a & 1), 2 * y + (a >> 1 & 1), 2 * z + (a >> 2));
+      ca[nc] = a, cn[nc] = child, cst[nc] = cs, ++nc;
     });
+    if (boxes != nullptr && d + 1 <= finest - kBoxLevelsAbove)
+      for (int k = 0; k < nc; ++k) boxes->prefetch(cn[k]);
+    for (int k = 0; k < nc; ++k)
+      self(self, d + 1, cn[k], cst[k], 2 * x + (ca[k] & 1), 2 * y + (ca[k] >> 1 & 1), 2 * z + (ca[k] >> 2));
   };
   visit(visit, 0, F::root(b), T::compose(0, F::root_tag(b)), 0, 0, 0);
   scratch.visits = visits;
