@@ -314,7 +314,7 @@ void splat_rows(const Structure& s, const SplatCamera& c, std::span<const SsvRay
       // and of the product. The entry needs little margin: a voxel of the node lies in the
       // slab, so no ray enters it before it enters the slab, and the start's half voxel
       // (below) takes the walk's own rounding as for the box; it keeps a sixteenth (a
-      // quarter cost the bunny 2K^3 0.33 iterations a hit, raytrace/README.md, "Stop 37").
+      // quarter cost the bunny 2K^3 0.33 iterations a hit, raytrace/profile_stops2.md, "Stop 37").
       // The exit keeps the box's quarter: it decides whether the ray enters at all.
       const double l1 = double(slab->l1());
       const double no = double(slab->n[0]) * o[0] + double(slab->n[1]) * o[1] + double(slab->n[2]) * o[2];

@@ -43,7 +43,7 @@
    byte k. A ray crosses a few of a brick's grids, so most are never read; the brick's bits
    are the same wherever the walk looks, so every hit, time, face and loop count is the
    gathering walk's. GLSL keeps the gather: on llvmpipe the reads one grid at a time made
-   frames 7-13 % slower (raytrace/README.md, "Stop 36"). */
+   frames 7-13 % slower (raytrace/profile_stops2.md, "Stop 36"). */
 #ifndef FMT_HAS_LEAF_BLOCKS
 #define FMT_HAS_LEAF_BLOCKS false
 #define FMT_LEAF_BLOCKS(buf, node) 0u
