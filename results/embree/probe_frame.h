@@ -2,6 +2,8 @@
 // one named view's 1280x720 primary rays and their splat starts (one thread, the
 // structure's node boxes), as `render` and `accuracy` trace them.
 #pragma once
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -28,3 +30,10 @@ inline ProbeFrame probe_frame(const char* structure, const char* scene, const ch
 
 // A ray's direction length: grid voxels per unit of its parameter t.
 inline float ray_length(const ssv::SsvRay& r) { return std::sqrt(r.dx * r.dx + r.dy * r.dy + r.dz * r.dz); }
+
+// The grid cell (unmirrored) of ray r's point at time t, clamped into a grid of 2^levels a side.
+inline std::array<uint32_t, 3> cell_at(const ssv::SsvRay& r, float t, uint32_t levels) {
+  const float top = float((1u << levels) - 1);
+  auto c = [&](float o, float d) { return uint32_t(std::clamp(std::floor(o + t * d), 0.0f, top)); };
+  return {c(r.ox, r.dx), c(r.oy, r.dy), c(r.oz, r.dz)};
+}

@@ -26,12 +26,7 @@ int main(int argc, char** argv) {
   const float inf = std::numeric_limits<float>::infinity();
   const size_t n = f.rays.size();
   std::vector<std::array<uint32_t, 3>> cell(n);
-  for (size_t i = 0; i < n; ++i) {
-    const SsvRay& q = f.rays[i];
-    const float t = f.start[i] == inf ? 0.0f : f.start[i], nmax = float((1u << levels) - 1);
-    cell[i] = {uint32_t(std::clamp(std::floor(q.ox + t * q.dx), 0.0f, nmax)), uint32_t(std::clamp(std::floor(q.oy + t * q.dy), 0.0f, nmax)),
-               uint32_t(std::clamp(std::floor(q.oz + t * q.dz), 0.0f, nmax))};
-  }
+  for (size_t i = 0; i < n; ++i) cell[i] = cell_at(f.rays[i], f.start[i] == inf ? 0.0f : f.start[i], levels);
   std::vector<SsvHit> out(n);
   auto run = [&](int K, bool pf) {
     return best_of(3, [&] {

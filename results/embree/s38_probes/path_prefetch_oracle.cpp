@@ -31,11 +31,8 @@ int main(int argc, char** argv) {
     uint32_t node = F::root(b);
     uint32_t x = hits[i].x, y = hits[i].y, z = hits[i].z;
     if (from_start) {  // the cell of the splat's start instead of the voxel hit (what a tracer knows)
-      const SsvRay& q = f.rays[i];
-      const float t = f.start[i], nmax = float((1u << levels) - 1);
-      x = uint32_t(std::clamp(std::floor(q.ox + t * q.dx), 0.0f, nmax));
-      y = uint32_t(std::clamp(std::floor(q.oy + t * q.dy), 0.0f, nmax));
-      z = uint32_t(std::clamp(std::floor(q.oz + t * q.dz), 0.0f, nmax));
+      const auto c = cell_at(f.rays[i], f.start[i], levels);
+      x = c[0], y = c[1], z = c[2];
     }
     bool present = true;
     for (int d = 0; d < leaf; ++d) {
